@@ -5,7 +5,20 @@
 // dispatch table, so adding a chain needs no runtime change.
 #pragma once
 
+#include <algorithm>
+
 #include "chain_R.hpp"
 #include "chain_T.hpp"
 
 #define SPECPOLY_FOR_EACH_CHAIN(X) X(R) X(T)
+
+namespace specpoly::generated {
+
+// Sizes that fit every generated chain, for the runtime's fixed scratch arrays.
+inline constexpr int kMaxInputs = std::max({ chain_R::kInputCount, chain_T::kInputCount });
+inline constexpr int kMaxTerms = std::max({ chain_R::kTermsA, chain_R::kTermsB, chain_T::kTermsA, chain_T::kTermsB });
+inline constexpr int kMaxSize = std::max({ chain_R::kSize, chain_T::kSize });
+inline constexpr int kMaxEntryDegree = std::max({ chain_R::kEntryDegree, chain_T::kEntryDegree });
+inline constexpr int kMaxDetDegree = std::max({ chain_R::kDetDegree, chain_T::kDetDegree });
+
+}  // namespace specpoly::generated

@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.18)
+project(specpoly LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# -ffast-math stays off: the solver's tolerances assume IEEE semantics.
+option(SPECPOLY_FAST_MATH "Compile with -ffast-math (not recommended)" OFF)
+option(SPECPOLY_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+set(SPECPOLY_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
+set(SPECPOLY_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+
+add_library(specpoly_runtime STATIC
+  src/chain_table.cpp
+  src/solver.cpp
+  src/validate.cpp
+  src/reduced_resultant.cpp
+  src/bench.cpp)
+target_include_directories(specpoly_runtime PUBLIC include ${SPECPOLY_ROOT}/generated)
+target_compile_options(specpoly_runtime PRIVATE ${SPECPOLY_WARNINGS})
+if(SPECPOLY_FAST_MATH)
+  target_compile_options(specpoly_runtime PUBLIC -ffast-math)
+endif()
+if(SPECPOLY_NATIVE)
+  target_compile_options(specpoly_runtime PUBLIC -march=native)
+endif()
+
+find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+                OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(_specpoly python/module.cpp)
+target_link_libraries(_specpoly PRIVATE specpoly_runtime)
+target_compile_options(_specpoly PRIVATE -Wall -Wextra)
+# The extension lands inside the Python package so the installed CLI imports it directly.
+set_target_properties(_specpoly PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+                      ${SPECPOLY_ROOT}/generator/specpoly)
+
+enable_testing()
+find_package(GTest REQUIRED)
+file(GLOB SPECPOLY_CPP_TESTS CONFIGURE_DEPENDS ${SPECPOLY_ROOT}/tests/cpp/test_*.cpp)
+foreach(test_source ${SPECPOLY_CPP_TESTS})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE specpoly_runtime GTest::gtest_main)
+  target_compile_options(${test_name} PRIVATE ${SPECPOLY_WARNINGS})
+  add_test(NAME ${test_name} COMMAND ${test_name})
+endforeach()

@@ -1,0 +1,23 @@
+// Per-phase timing of the solver over a set of tuples, on the calling thread.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "specpoly/query.hpp"
+
+namespace specpoly {
+
+struct BenchResult {
+  double us_per_tuple = 0;               // median over repeats of the whole solve
+  std::map<std::string, double> phases;  // median µs per tuple of each phase
+  int tuples = 0;
+  int repeats = 0;
+  long paths = 0;
+};
+
+BenchResult bench(const std::vector<Query>& queries, Precision precision, const Options& options,
+                  int repeats);
+
+}  // namespace specpoly

@@ -1,0 +1,41 @@
+// The runtime's view of the generated kernels: one entry per generated chain, looked up by name.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "registry.hpp"
+
+namespace specpoly {
+
+template <typename Scalar>
+struct ChainKernels {
+  const char* name;
+  int length;
+  int input_count;
+  int terms_a, terms_b;
+  const int (*exp_a)[2];
+  const int (*exp_b)[2];
+  int size, entry_degree, det_degree, flops;
+  void (*coefficients)(const Scalar*, Scalar*, Scalar*);
+  void (*bezout)(const Scalar*, const Scalar*, Scalar*);
+  void (*determinant)(const Scalar*, Scalar*);
+};
+
+// Capacities of fixed-size scratch arrays: every generated chain fits, and so does a reduced-degree
+// determinant (its degree never exceeds the generated one's bound).
+struct Capacity {
+  static constexpr int kInputs = generated::kMaxInputs;
+  static constexpr int kTerms = generated::kMaxTerms;
+  static constexpr int kSize = generated::kMaxSize;
+  static constexpr int kEntryDegree = generated::kMaxEntryDegree;
+  static constexpr int kDetDegree = generated::kMaxDetDegree;
+};
+
+// nullptr when the chain has no generated kernels.
+template <typename Scalar>
+const ChainKernels<Scalar>* find_chain(const std::string& name);
+
+std::vector<std::string> generated_chains();
+
+}  // namespace specpoly

@@ -1,0 +1,50 @@
+// The solve of one tuple split into the phases that the benchmark times separately:
+// pack -> coefficients -> Bézout -> determinant -> roots -> validation.
+#pragma once
+
+#include <vector>
+
+#include "specpoly/chain_table.hpp"
+#include "specpoly/query.hpp"
+
+namespace specpoly {
+
+template <typename Scalar>
+struct TupleState {
+  const ChainKernels<Scalar>* kernels = nullptr;
+  // Geometry is translated to the first triangle's centroid and scaled to unit size, and vertex
+  // normals share one scale, so coefficients stay within range in float.
+  Vec3<double> center;
+  double scale = 1;
+  Scalar in[Capacity::kInputs];
+  Scalar a[Capacity::kTerms], b[Capacity::kTerms];
+  Scalar r[Capacity::kSize * Capacity::kSize * (Capacity::kEntryDegree + 1)];
+  Scalar det[Capacity::kDetDegree + 1];
+  int det_degree = -1;
+  bool full_degree = true;
+  Scalar v_roots[Capacity::kDetDegree];
+  int v_count = 0;
+  double eta[8];
+  Result result;
+};
+
+template <typename Scalar>
+class Phases {
+ public:
+  Phases(const Query& query, const Options& options);
+  void pack(TupleState<Scalar>& s) const;
+  void coefficients(TupleState<Scalar>& s) const;
+  void bezout(TupleState<Scalar>& s) const;
+  void determinant(TupleState<Scalar>& s) const;
+  void roots(TupleState<Scalar>& s) const;
+  void validate(TupleState<Scalar>& s) const;
+
+ private:
+  void add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) const;
+  const Query& query_;
+  const ChainKernels<Scalar>* kernels_;
+  int newton_steps_;
+  double inside_tolerance_, law_tolerance_;
+};
+
+}  // namespace specpoly

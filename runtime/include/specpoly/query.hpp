@@ -1,0 +1,63 @@
+// What a caller asks of the solver and what it gets back.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "specpoly/vec3.hpp"
+
+namespace specpoly {
+
+// Positions P0..P2 and unnormalised vertex normals N0..N2; x = (1-u-v) P0 + u P1 + v P2.
+struct Triangle {
+  std::array<Vec3<double>, 3> p;
+  std::array<Vec3<double>, 3> n;
+};
+
+struct Query {
+  std::string chain;
+  Vec3<double> start, end;
+  std::vector<Triangle> triangles;  // one per chain letter, in chain order
+  std::vector<double> eta;          // index behind / index in front, one per chain letter
+};
+
+enum class Precision { kFloat, kDouble };
+
+struct Options {
+  // Newton steps on the exact constraints after root finding; they make float answers usable
+  // and double answers exact to rounding.
+  int newton_steps = 2;
+  // Barycentric slack of the inside-triangle test, so that paths through a shared edge or vertex
+  // are found from either side (deduplication across triangles is the caller's).
+  double inside_tolerance = -1;  // < 0: 1e-7 in double, 1e-4 in float
+  // Largest accepted deviation of the outgoing unit direction from the ideal specular one.
+  double law_tolerance = -1;  // < 0: 1e-6 in double, 2e-3 in float
+};
+
+struct PathVertex {
+  Vec3<double> position;
+  double u = 0, v = 0;
+};
+
+struct Path {
+  std::vector<PathVertex> vertices;
+  double residual = 0;  // largest deviation of an outgoing unit direction from the law's
+};
+
+struct SolveStats {
+  int det_degree = 0;       // effective degree of det R(v) after trimming
+  int bezout_size = 0;      // size of the Bézout matrix actually used
+  bool reduced_degree = false;  // the u-degree dropped and the runtime Bézout path ran
+  bool degenerate = false;  // a or b vanished identically: no isolated solutions exist
+  int v_roots = 0;          // roots of det R(v) in the search interval
+  int candidates = 0;       // (u, v) pairs that went to validation
+  int rejected = 0;         // candidates that failed validation
+};
+
+struct Result {
+  std::vector<Path> paths;
+  SolveStats stats;
+};
+
+}  // namespace specpoly

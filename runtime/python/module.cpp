@@ -1,0 +1,210 @@
+// Python binding of the runtime: solving single queries and numpy batches, raw kernel evaluation
+// for verification against SymPy, and the phase benchmark.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "specpoly/bench.hpp"
+#include "specpoly/chain_table.hpp"
+#include "specpoly/solver.hpp"
+
+namespace py = pybind11;
+using namespace specpoly;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+Precision parse_precision(const std::string& name) {
+  if (name == "double") return Precision::kDouble;
+  if (name == "float") return Precision::kFloat;
+  throw QueryError("precision: unknown value '" + name + "' (expected float or double)");
+}
+
+Options make_options(int newton_steps, double inside_tolerance, double law_tolerance) {
+  Options o;
+  o.newton_steps = newton_steps;
+  o.inside_tolerance = inside_tolerance;
+  o.law_tolerance = law_tolerance;
+  return o;
+}
+
+// starts (N,3), ends (N,3), triangles (N,k,2,3,3) as [position|normal][corner][xyz], eta (N,k).
+std::vector<Query> make_queries(const std::string& chain, const Array& starts, const Array& ends,
+                                const Array& triangles, const Array& eta) {
+  const auto s = starts.unchecked<2>();
+  const auto e = ends.unchecked<2>();
+  const auto t = triangles.unchecked<5>();
+  const auto h = eta.unchecked<2>();
+  const py::ssize_t n = s.shape(0);
+  if (s.shape(1) != 3 || e.shape(0) != n || e.shape(1) != 3 || t.shape(0) != n ||
+      t.shape(2) != 2 || t.shape(3) != 3 || t.shape(4) != 3 || h.shape(0) != n ||
+      h.shape(1) != t.shape(1))
+    throw QueryError("batch: arrays must be starts (N,3), ends (N,3), triangles (N,k,2,3,3), eta (N,k)");
+  std::vector<Query> queries(static_cast<size_t>(n));
+  for (py::ssize_t i = 0; i < n; ++i) {
+    Query& q = queries[static_cast<size_t>(i)];
+    q.chain = chain;
+    q.start = {s(i, 0), s(i, 1), s(i, 2)};
+    q.end = {e(i, 0), e(i, 1), e(i, 2)};
+    for (py::ssize_t k = 0; k < t.shape(1); ++k) {
+      Triangle tri;
+      for (int c = 0; c < 3; ++c) {
+        tri.p[c] = {t(i, k, 0, c, 0), t(i, k, 0, c, 1), t(i, k, 0, c, 2)};
+        tri.n[c] = {t(i, k, 1, c, 0), t(i, k, 1, c, 1), t(i, k, 1, c, 2)};
+      }
+      q.triangles.push_back(tri);
+      q.eta.push_back(h(i, k));
+    }
+  }
+  return queries;
+}
+
+py::dict to_python(const Result& r) {
+  py::list paths;
+  for (const Path& p : r.paths) {
+    py::list vertices;
+    for (const PathVertex& v : p.vertices) {
+      py::dict d;
+      d["position"] = py::make_tuple(v.position.x, v.position.y, v.position.z);
+      d["uv"] = py::make_tuple(v.u, v.v);
+      vertices.append(d);
+    }
+    py::dict d;
+    d["vertices"] = vertices;
+    d["residual"] = p.residual;
+    paths.append(d);
+  }
+  py::dict stats;
+  stats["det_degree"] = r.stats.det_degree;
+  stats["bezout_size"] = r.stats.bezout_size;
+  stats["reduced_degree"] = r.stats.reduced_degree;
+  stats["degenerate"] = r.stats.degenerate;
+  stats["v_roots"] = r.stats.v_roots;
+  stats["candidates"] = r.stats.candidates;
+  stats["rejected"] = r.stats.rejected;
+  py::dict out;
+  out["paths"] = paths;
+  out["stats"] = stats;
+  return out;
+}
+
+template <typename Scalar>
+py::dict evaluate_typed(const ChainKernels<Scalar>& k, const Array& inputs) {
+  const auto in = inputs.unchecked<2>();
+  const py::ssize_t n = in.shape(0);
+  if (in.shape(1) != k.input_count)
+    throw QueryError("inputs: expected " + std::to_string(k.input_count) + " columns");
+  const py::ssize_t rn = k.size * k.size * (k.entry_degree + 1);
+  Array a({n, py::ssize_t(k.terms_a)}), b({n, py::ssize_t(k.terms_b)}), r({n, rn}),
+      det({n, py::ssize_t(k.det_degree + 1)});
+  std::vector<Scalar> x(k.input_count), ca(k.terms_a), cb(k.terms_b), cr(rn), cd(k.det_degree + 1);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    for (int j = 0; j < k.input_count; ++j) x[j] = Scalar(in(i, j));
+    k.coefficients(x.data(), ca.data(), cb.data());
+    k.bezout(ca.data(), cb.data(), cr.data());
+    k.determinant(cr.data(), cd.data());
+    for (int j = 0; j < k.terms_a; ++j) a.mutable_at(i, j) = double(ca[j]);
+    for (int j = 0; j < k.terms_b; ++j) b.mutable_at(i, j) = double(cb[j]);
+    for (py::ssize_t j = 0; j < rn; ++j) r.mutable_at(i, j) = double(cr[j]);
+    for (int j = 0; j <= k.det_degree; ++j) det.mutable_at(i, j) = double(cd[j]);
+  }
+  py::dict out;
+  out["a"] = a;
+  out["b"] = b;
+  out["r"] = r;
+  out["det"] = det;
+  return out;
+}
+
+const ChainKernels<double>& chain_or_throw(const std::string& chain) {
+  const auto* k = find_chain<double>(chain);
+  if (!k)
+    throw QueryError("chain: '" + chain + "' has no generated kernel; generate it with: " +
+                     "specpoly generate --chains " + chain);
+  return *k;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_specpoly, m) {
+  m.doc() = "specpoly runtime: exact specular-path solving from generated kernels";
+  py::register_exception<QueryError>(m, "QueryError", PyExc_ValueError);
+
+  m.def("generated_chains", &generated_chains);
+
+  m.def("chain_info", [](const std::string& chain) {
+    const auto& k = chain_or_throw(chain);
+    py::dict d;
+    std::vector<std::pair<int, int>> ea, eb;
+    for (int i = 0; i < k.terms_a; ++i) ea.emplace_back(k.exp_a[i][0], k.exp_a[i][1]);
+    for (int i = 0; i < k.terms_b; ++i) eb.emplace_back(k.exp_b[i][0], k.exp_b[i][1]);
+    d["length"] = k.length;
+    d["input_count"] = k.input_count;
+    d["a_terms"] = ea;
+    d["b_terms"] = eb;
+    d["size"] = k.size;
+    d["entry_degree"] = k.entry_degree;
+    d["det_degree"] = k.det_degree;
+    d["flops"] = k.flops;
+    return d;
+  });
+
+  m.def(
+      "evaluate_kernels",
+      [](const std::string& chain, const Array& inputs, const std::string& precision) {
+        chain_or_throw(chain);
+        if (parse_precision(precision) == Precision::kFloat)
+          return evaluate_typed(*find_chain<float>(chain), inputs);
+        return evaluate_typed(*find_chain<double>(chain), inputs);
+      },
+      py::arg("chain"), py::arg("inputs"), py::arg("precision") = "double",
+      "Raw generated kernels on rows of the flat input layout: a, b, Bézout entries, det.");
+
+  m.def(
+      "solve_batch",
+      [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
+         const Array& eta, const std::string& precision, int newton_steps,
+         double inside_tolerance, double law_tolerance) {
+        const auto queries = make_queries(chain, starts, ends, triangles, eta);
+        const Precision p = parse_precision(precision);
+        const Options o = make_options(newton_steps, inside_tolerance, law_tolerance);
+        std::vector<Result> results;
+        results.reserve(queries.size());
+        {
+          py::gil_scoped_release release;
+          for (const Query& q : queries) results.push_back(solve(q, p, o));
+        }
+        py::list out;
+        for (const Result& r : results) out.append(to_python(r));
+        return out;
+      },
+      py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),
+      py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
+      py::arg("inside_tolerance") = -1.0, py::arg("law_tolerance") = -1.0);
+
+  m.def(
+      "bench",
+      [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
+         const Array& eta, const std::string& precision, int newton_steps, int repeats) {
+        const auto queries = make_queries(chain, starts, ends, triangles, eta);
+        const BenchResult r = [&] {
+          py::gil_scoped_release release;
+          return bench(queries, parse_precision(precision), make_options(newton_steps, -1, -1),
+                       repeats);
+        }();
+        py::dict d;
+        d["us_per_tuple"] = r.us_per_tuple;
+        d["phases"] = r.phases;
+        d["tuples"] = r.tuples;
+        d["repeats"] = r.repeats;
+        d["paths"] = r.paths;
+        return d;
+      },
+      py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),
+      py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
+      py::arg("repeats") = 5);
+}

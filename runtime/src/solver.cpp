@@ -1,0 +1,305 @@
+#include "specpoly/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "specpoly/bivariate.hpp"
+#include "specpoly/phases.hpp"
+#include "specpoly/reduced_resultant.hpp"
+#include "specpoly/roots.hpp"
+#include "specpoly/validate.hpp"
+
+namespace specpoly {
+namespace {
+
+template <typename Scalar>
+constexpr double default_inside_tolerance() {
+  return sizeof(Scalar) == sizeof(float) ? 1e-4 : 1e-7;
+}
+template <typename Scalar>
+constexpr double default_law_tolerance() {
+  return sizeof(Scalar) == sizeof(float) ? 2e-3 : 1e-6;
+}
+// A candidate u must make the other polynomial this small relative to its term sizes.
+template <typename Scalar>
+constexpr double candidate_tolerance() {
+  return sizeof(Scalar) == sizeof(float) ? 5e-2 : 1e-5;
+}
+
+// An axis along the plane-of-incidence normal keeps the reflection constraint free of a shared
+// factor; when start-end is parallel to the normal any axis perpendicular to it does.
+Vec3<double> gauge_axis(const Vec3<double>& s, const Vec3<double>& normal) {
+  Vec3<double> k = cross(normal, s);
+  const double ls = length(s), ln = length(normal), lk = length(k);
+  if (lk > 1e-3 * ls * ln) return k * (1.0 / lk);
+  const Vec3<double> d = s * (1.0 / ls);
+  const Vec3<double> helper = std::abs(d.x) < 0.57 ? Vec3<double>{1, 0, 0}
+                              : std::abs(d.y) < 0.57 ? Vec3<double>{0, 1, 0}
+                                                     : Vec3<double>{0, 0, 1};
+  return normalize(cross(d, helper));
+}
+
+template <typename Scalar>
+Scalar max_abs(const Scalar* c, int n) {
+  using std::abs;
+  Scalar m = Scalar(0);
+  for (int i = 0; i < n; ++i) m = std::max(m, Scalar(abs(c[i])));
+  return m;
+}
+
+}  // namespace
+
+template <typename Scalar>
+Phases<Scalar>::Phases(const Query& query, const Options& options)
+    : query_(query),
+      kernels_(find_chain<Scalar>(query.chain)),
+      newton_steps_(options.newton_steps),
+      inside_tolerance_(options.inside_tolerance >= 0 ? options.inside_tolerance
+                                                      : default_inside_tolerance<Scalar>()),
+      law_tolerance_(options.law_tolerance >= 0 ? options.law_tolerance
+                                                : default_law_tolerance<Scalar>()) {
+  if (!kernels_) {
+    throw QueryError("chain: '" + query.chain +
+                     "' has no generated kernel; generate it with: specpoly generate --chains " +
+                     query.chain);
+  }
+  if (static_cast<int>(query.triangles.size()) != kernels_->length) {
+    throw QueryError("triangles: chain " + query.chain + " needs " +
+                     std::to_string(kernels_->length) + " triangle(s), got " +
+                     std::to_string(query.triangles.size()));
+  }
+  if (static_cast<int>(query.eta.size()) != kernels_->length) {
+    throw QueryError("eta: chain " + query.chain + " needs " + std::to_string(kernels_->length) +
+                     " value(s), got " + std::to_string(query.eta.size()));
+  }
+  if (kernels_->length != 1) {
+    throw QueryError("chain: " + query.chain + " has more than one vertex, not solvable yet");
+  }
+}
+
+template <typename Scalar>
+void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
+  const Triangle& t0 = query_.triangles[0];
+  s.kernels = kernels_;
+  s.result.paths.clear();
+  s.result.stats = SolveStats{};
+  s.center = (t0.p[0] + t0.p[1] + t0.p[2]) * (1.0 / 3.0);
+  double extent = 0;
+  for (const Triangle& t : query_.triangles)
+    for (const auto& p : t.p) extent = std::max(extent, length(p - s.center));
+  s.scale = extent > 0 ? extent : 1.0;
+  const double inv = 1.0 / s.scale;
+  int k = 0;
+  auto put = [&](const Vec3<double>& v) {
+    s.in[k++] = Scalar(v.x);
+    s.in[k++] = Scalar(v.y);
+    s.in[k++] = Scalar(v.z);
+  };
+  put((query_.start - s.center) * inv);
+  put((query_.end - s.center) * inv);
+  Vec3<double> mean_normal{};
+  for (const Triangle& t : query_.triangles) {
+    for (const auto& p : t.p) put((p - s.center) * inv);
+    double nmax = 0;
+    for (const auto& n : t.n) nmax = std::max(nmax, length(n));
+    for (const auto& n : t.n) put(n * (1.0 / nmax));
+  }
+  for (const auto& n : query_.triangles.back().n) mean_normal = mean_normal + normalize(n);
+  const Triangle& last = query_.triangles.back();
+  const Vec3<double> ng = cross(last.p[1] - last.p[0], last.p[2] - last.p[0]);
+  if (length(mean_normal) < 1e-6) mean_normal = ng;
+  // Light that arrives from behind sees the reciprocal ratio of indices.
+  for (int i = 0; i < kernels_->length; ++i) {
+    const Triangle& t = query_.triangles[i];
+    const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
+    const double side = dot(g, query_.start - t.p[0]);
+    s.eta[i] = side >= 0 ? query_.eta[i] : 1.0 / query_.eta[i];
+    s.in[k++] = Scalar(s.eta[i]);
+  }
+  put(gauge_axis(query_.end - query_.start, mean_normal));
+}
+
+template <typename Scalar>
+void Phases<Scalar>::coefficients(TupleState<Scalar>& s) const {
+  kernels_->coefficients(s.in, s.a, s.b);
+  // Each polynomial may be scaled freely; unit size keeps float away from overflow.
+  const Scalar ma = max_abs(s.a, kernels_->terms_a), mb = max_abs(s.b, kernels_->terms_b);
+  if (ma > Scalar(0))
+    for (int k = 0; k < kernels_->terms_a; ++k) s.a[k] /= ma;
+  if (mb > Scalar(0))
+    for (int k = 0; k < kernels_->terms_b; ++k) s.b[k] /= mb;
+  s.result.stats.degenerate = !(ma > Scalar(0)) || !(mb > Scalar(0));
+}
+
+template <typename Scalar>
+void Phases<Scalar>::bezout(TupleState<Scalar>& s) const {
+  using std::abs;
+  const ChainKernels<Scalar>& k = *kernels_;
+  SolveStats& stats = s.result.stats;
+  s.det_degree = -1;
+  if (stats.degenerate) return;
+  // The numerical u-degree: rows whose coefficients are all rounding noise do not count.
+  const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+  int du = 0;
+  for (int t = 0; t < k.terms_a; ++t)
+    if (abs(s.a[t]) > noise) du = std::max(du, k.exp_a[t][0]);
+  for (int t = 0; t < k.terms_b; ++t)
+    if (abs(s.b[t]) > noise) du = std::max(du, k.exp_b[t][0]);
+  stats.bezout_size = du;
+  s.full_degree = du == k.size;
+  if (s.full_degree) {
+    k.bezout(s.a, s.b, s.r);
+  } else {
+    stats.reduced_degree = true;
+    if (du == 0) {
+      stats.degenerate = true;
+      return;
+    }
+    std::vector<std::vector<Scalar>> ra(du + 1), rb(du + 1);
+    auto rows = [&](const Scalar* c, const int (*e)[2], int terms,
+                    std::vector<std::vector<Scalar>>& out) {
+      for (int t = 0; t < terms; ++t) {
+        if (e[t][0] > du || abs(c[t]) <= noise) continue;
+        auto& row = out[e[t][0]];
+        if (static_cast<int>(row.size()) <= e[t][1]) row.resize(e[t][1] + 1, Scalar(0));
+        row[e[t][1]] = c[t];
+      }
+    };
+    rows(s.a, k.exp_a, k.terms_a, ra);
+    rows(s.b, k.exp_b, k.terms_b, rb);
+    std::vector<Scalar> det;
+    reduced_determinant(ra, rb, du, det);
+    s.det_degree = std::min<int>(static_cast<int>(det.size()) - 1, Capacity::kDetDegree);
+    for (int i = 0; i <= s.det_degree; ++i) s.det[i] = det[i];
+  }
+}
+
+template <typename Scalar>
+void Phases<Scalar>::determinant(TupleState<Scalar>& s) const {
+  SolveStats& stats = s.result.stats;
+  if (stats.degenerate) return;
+  if (s.full_degree) {
+    kernels_->determinant(s.r, s.det);
+    s.det_degree = kernels_->det_degree;
+  }
+  const Scalar m = max_abs(s.det, s.det_degree + 1);
+  if (m > Scalar(0))
+    for (int i = 0; i <= s.det_degree; ++i) s.det[i] /= m;
+  else
+    stats.degenerate = true;  // det R(v) vanishes for every v: a and b share a curve
+}
+
+template <typename Scalar>
+void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
+  s.v_count = 0;
+  if (s.det_degree < 1) return;
+  const Scalar slack = Scalar(inside_tolerance_);
+  s.v_count = find_roots<Capacity::kDetDegree>(s.det, s.det_degree, -slack, Scalar(1) + slack,
+                                               s.v_roots);
+  s.result.stats.v_roots = s.v_count;
+  int degree = s.det_degree;
+  while (degree > 0 && s.det[degree] == Scalar(0)) --degree;
+  s.result.stats.det_degree = degree;
+}
+
+template <typename Scalar>
+void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) const {
+  using std::abs;
+  const ChainKernels<Scalar>& k = *kernels_;
+  const Bivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
+  for (int step = 0; step < newton_steps_; ++step) {
+    Scalar a, au, av, sa, b, bu, bv, sb;
+    fa.evaluate(u, v, a, au, av, sa);
+    fb.evaluate(u, v, b, bu, bv, sb);
+    const Scalar j = au * bv - av * bu;
+    if (!(abs(j) > Scalar(0))) break;
+    const Scalar du = (a * bv - b * av) / j, dv = (b * au - a * bu) / j;
+    // A step that leaves the neighbourhood means the root finder's v was not near this root.
+    if (!(abs(du) < Scalar(0.1)) || !(abs(dv) < Scalar(0.1))) break;
+    u -= du;
+    v -= dv;
+  }
+  ++s.result.stats.candidates;
+  const double ud = double(u), vd = double(v);
+  if (!std::isfinite(ud) || !std::isfinite(vd) || !inside_triangle(ud, vd, inside_tolerance_)) {
+    ++s.result.stats.rejected;
+    return;
+  }
+  const Triangle& t = query_.triangles[0];
+  const Vec3<double> x = surface_point(t, ud, vd);
+  const Verdict verdict = check_vertex(query_.chain[0], query_.start, x, query_.end, t, ud, vd,
+                                       query_.eta[0], law_tolerance_);
+  if (!verdict.valid) {
+    ++s.result.stats.rejected;
+    return;
+  }
+  // A root found twice (from both polynomials, or a double root) is one path.
+  const double same = sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-7;
+  for (Path& p : s.result.paths) {
+    if (std::abs(p.vertices[0].u - ud) < same && std::abs(p.vertices[0].v - vd) < same) {
+      if (verdict.residual < p.residual) p = Path{{{x, ud, vd}}, verdict.residual};
+      return;
+    }
+  }
+  s.result.paths.push_back(Path{{{x, ud, vd}}, verdict.residual});
+}
+
+template <typename Scalar>
+void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
+  using std::abs;
+  const ChainKernels<Scalar>& k = *kernels_;
+  const Bivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
+  const int da = fa.degree_u(), db = fb.degree_u();
+  const Scalar slack = Scalar(inside_tolerance_);
+  const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+  const Scalar tolerance = Scalar(candidate_tolerance<Scalar>());
+  for (int r = 0; r < s.v_count; ++r) {
+    const Scalar v = s.v_roots[r];
+    // u comes from the polynomial of lower u-degree; the other one must (nearly) vanish there.
+    // When the preferred one vanishes identically at this v, the other one supplies u.
+    Scalar ca[Capacity::kSize + 1], cb[Capacity::kSize + 1], us[Capacity::kSize];
+    fa.in_u(v, ca, da);
+    fb.in_u(v, cb, db);
+    const bool a_first = da <= db;
+    const Scalar* first = a_first ? ca : cb;
+    int d_first = a_first ? da : db;
+    if (!(max_abs(first, d_first + 1) > noise)) {
+      first = a_first ? cb : ca;
+      d_first = a_first ? db : da;
+    }
+    const Bivariate<Scalar>& other = (first == ca) ? fb : fa;
+    const int n = find_roots<Capacity::kSize>(first, d_first, -slack, Scalar(1) + slack, us);
+    for (int i = 0; i < n; ++i) {
+      Scalar f, fu, fv, scale;
+      other.evaluate(us[i], v, f, fu, fv, scale);
+      if (abs(f) <= tolerance * (scale + noise)) add_candidate(s, us[i], v);
+    }
+  }
+}
+
+template <typename Scalar>
+Result solve(const Query& query, const Options& options) {
+  Phases<Scalar> phases(query, options);
+  TupleState<Scalar> state;
+  phases.pack(state);
+  phases.coefficients(state);
+  phases.bezout(state);
+  phases.determinant(state);
+  phases.roots(state);
+  phases.validate(state);
+  return state.result;
+}
+
+Result solve(const Query& query, Precision precision, const Options& options) {
+  return precision == Precision::kFloat ? solve<float>(query, options)
+                                        : solve<double>(query, options);
+}
+
+template class Phases<float>;
+template class Phases<double>;
+template Result solve<float>(const Query&, const Options&);
+template Result solve<double>(const Query&, const Options&);
+
+}  // namespace specpoly
