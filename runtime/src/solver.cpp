@@ -55,7 +55,8 @@ template <typename Scalar>
 Phases<Scalar>::Phases(const Query& query, const Options& options)
     : query_(query),
       kernels_(find_chain<Scalar>(query.chain)),
-      newton_steps_(options.newton_steps),
+      newton_steps_(options.newton_steps >= 0 ? options.newton_steps
+                                              : (sizeof(Scalar) == sizeof(float) ? 4 : 2)),
       inside_tolerance_(options.inside_tolerance >= 0 ? options.inside_tolerance
                                                       : default_inside_tolerance<Scalar>()),
       law_tolerance_(options.law_tolerance >= 0 ? options.law_tolerance
@@ -209,18 +210,24 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) co
   using std::abs;
   const ChainKernels<Scalar>& k = *kernels_;
   const Bivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
+  Scalar a, au, av, sa, b, bu, bv, sb;
   for (int step = 0; step < newton_steps_; ++step) {
-    Scalar a, au, av, sa, b, bu, bv, sb;
     fa.evaluate(u, v, a, au, av, sa);
     fb.evaluate(u, v, b, bu, bv, sb);
     const Scalar j = au * bv - av * bu;
     if (!(abs(j) > Scalar(0))) break;
     const Scalar du = (a * bv - b * av) / j, dv = (b * au - a * bu) / j;
-    // A step that leaves the neighbourhood means the root finder's v was not near this root.
-    if (!(abs(du) < Scalar(0.1)) || !(abs(dv) < Scalar(0.1))) break;
+    // A long step means the seed was not in this root's basin; keep the seed.
+    if (!(abs(du) < Scalar(0.25)) || !(abs(dv) < Scalar(0.25))) break;
     u -= du;
     v -= dv;
   }
+  // Both constraints must (nearly) vanish; validation then judges the physics.
+  const Scalar tolerance = Scalar(candidate_tolerance<Scalar>());
+  const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+  fa.evaluate(u, v, a, au, av, sa);
+  fb.evaluate(u, v, b, bu, bv, sb);
+  if (!(abs(a) <= tolerance * (sa + noise)) || !(abs(b) <= tolerance * (sb + noise))) return;
   ++s.result.stats.candidates;
   const double ud = double(u), vd = double(v);
   if (!std::isfinite(ud) || !std::isfinite(vd) || !inside_triangle(ud, vd, inside_tolerance_)) {
@@ -254,7 +261,6 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   const int da = fa.degree_u(), db = fb.degree_u();
   const Scalar slack = Scalar(inside_tolerance_);
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
-  const Scalar tolerance = Scalar(candidate_tolerance<Scalar>());
   for (int r = 0; r < s.v_count; ++r) {
     const Scalar v = s.v_roots[r];
     // u comes from the polynomial of lower u-degree; the other one must (nearly) vanish there.
@@ -269,13 +275,8 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
       first = a_first ? cb : ca;
       d_first = a_first ? db : da;
     }
-    const Bivariate<Scalar>& other = (first == ca) ? fb : fa;
     const int n = find_roots<Capacity::kSize>(first, d_first, -slack, Scalar(1) + slack, us);
-    for (int i = 0; i < n; ++i) {
-      Scalar f, fu, fv, scale;
-      other.evaluate(us[i], v, f, fu, fv, scale);
-      if (abs(f) <= tolerance * (scale + noise)) add_candidate(s, us[i], v);
-    }
+    for (int i = 0; i < n; ++i) add_candidate(s, us[i], v);
   }
 }
 

@@ -27,7 +27,7 @@ enum class Precision { kFloat, kDouble };
 struct Options {
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
-  int newton_steps = 2;
+  int newton_steps = -1;  // < 0: 2 in double, 4 in float
   // Barycentric slack of the inside-triangle test, so that paths through a shared edge or vertex
   // are found from either side (deduplication across triangles is the caller's).
   double inside_tolerance = -1;  // < 0: 1e-7 in double, 1e-4 in float

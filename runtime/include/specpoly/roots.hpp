@@ -104,6 +104,7 @@ inline Scalar bracketed_root(const Scalar* c, int degree, Scalar a, Scalar b, Sc
   if (!(x > a && x < b)) x = half * (a + b);
   Scalar step_old = b - a;
   Scalar step = step_old;
+  bool was_newton = false;
   for (int it = 0; it < RootLimits<Scalar>::kMaxIter; ++it) {
     Scalar f, df;
     eval_poly_deriv(c, degree, x, f, df);
@@ -113,16 +114,27 @@ inline Scalar bracketed_root(const Scalar* c, int degree, Scalar a, Scalar b, Sc
     } else {
       b = x;
     }
-    Scalar newton = f / df;
+    const Scalar newton = f / df;
+    const Scalar an = abs(newton);
+    // Tested before the bracket check: a converged iterate usually sits on a bracket end, where
+    // even a sub-ulp step would look like it leaves the bracket and trigger useless bisection.
+    if (an <= xtol) return x - newton;
     Scalar xn = x - newton;
     // The negated comparison also catches df == 0 and NaN steps.
-    if (!(xn > a && xn < b) || abs(newton) * Scalar(2) > abs(step_old)) {
+    if (!(xn > a && xn < b) || an * Scalar(2) > abs(step_old)) {
       xn = half * (a + b);
-      newton = x - xn;
+      if (b - a <= xtol) return xn;
+      step_old = step;
+      step = x - xn;
+      was_newton = false;
+    } else {
+      // Quadratic convergence predicts the error after this step as |s_k|^3 / s_{k-1}^2; when
+      // that is already below xtol the confirming evaluation can be skipped.
+      if (was_newton && an * an * an <= xtol * step * step) return xn;
+      step_old = step;
+      step = newton;
+      was_newton = true;
     }
-    step_old = step;
-    step = newton;
-    if (abs(step) <= xtol || b - a <= xtol) return xn;
     x = xn;
   }
   return x;
