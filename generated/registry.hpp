@@ -20,5 +20,8 @@ inline constexpr int kMaxTerms = std::max({ chain_R::kTermsA, chain_R::kTermsB, 
 inline constexpr int kMaxSize = std::max({ chain_R::kSize, chain_T::kSize });
 inline constexpr int kMaxEntryDegree = std::max({ chain_R::kEntryDegree, chain_T::kEntryDegree });
 inline constexpr int kMaxDetDegree = std::max({ chain_R::kDetDegree, chain_T::kDetDegree });
+// A matrix rebuilt at a dropped u-degree can have entries of higher v-degree than the generated
+// one; this bounds its determinant's degree.
+inline constexpr int kMaxReducedDetDegree = std::max({ chain_R::kSize * (chain_R::kEntryDegree + 2), chain_T::kSize * (chain_T::kEntryDegree + 2) });
 
 }  // namespace specpoly::generated

@@ -1,4 +1,4 @@
-"""Chain specifications: which law holds at each specular vertex, from the start to the end point."""
+"""Chain specifications: the law at each specular vertex, from the start to the end point."""
 
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from . import layout, laws
+from . import laws, layout
 from .chain import Chain
 from .vectors import barycentric, sub
 
@@ -67,7 +67,11 @@ def derive(chain: Chain, ring: Ring) -> System:
     x = barycentric(*corners, ring.u, ring.v)
     n = barycentric(*normals, ring.u, ring.v)
     a, b = laws.constraints(
-        chain.letters[-1], sub(x, start), sub(end, x), n, ring.input("eta0"),
+        chain.letters[-1],
+        sub(x, start),
+        sub(end, x),
+        n,
+        ring.input("eta0"),
         _vector(ring, "axis"),
     )
     return System(chain, a, b)

@@ -7,7 +7,7 @@ costs twelve 2x2 minors and six products, and a 6x6 matrix forty 3x3 minors and 
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from itertools import combinations
 from typing import Any
 
@@ -26,7 +26,7 @@ def determinant(m: list[list[Any]], zero: Any) -> Any:
     if n == 0:
         raise ValueError("determinant of an empty matrix")
 
-    @lru_cache(maxsize=None)
+    @cache
     def minor(rows: tuple[int, ...], cols: tuple[int, ...]) -> Any:
         if len(rows) == 1:
             return m[rows[0]][cols[0]]

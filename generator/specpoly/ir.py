@@ -66,7 +66,7 @@ class Builder:
         return self.value_of(x) == 0
 
     def add(self, x: int, y: int) -> int:
-        """x + y."""
+        """X + y."""
         cx, cy = self.value_of(x), self.value_of(y)
         if cx is not None and cy is not None:
             return self.const(cx + cy)
@@ -91,13 +91,13 @@ class Builder:
         return self._intern(("neg", x))
 
     def sub(self, x: int, y: int) -> int:
-        """x - y."""
+        """X - y."""
         if x == y:
             return self.const(0)
         return self.add(x, self.neg(y))
 
     def mul(self, x: int, y: int) -> int:
-        """x * y, with signs pulled out so that a*(-b) and -(a*b) share one node."""
+        """X * y, with signs pulled out so that a*(-b) and -(a*b) share one node."""
         cx, cy = self.value_of(x), self.value_of(y)
         if cx is not None and cy is not None:
             return self.const(cx * cy)

@@ -35,7 +35,9 @@ def reflection_angle(d_in: Vec, d_out: Vec, n: Vec, axis: Vec) -> Any:
     plane-of-incidence normal that vanishes exactly for mirror reflection (and for its sign flip,
     which validation rejects); projecting on the runtime axis keeps the degree at 4.
     """
-    return dot(axis, add(scale(cross(d_out, n), dot(d_in, n)), scale(cross(d_in, n), dot(d_out, n))))
+    return dot(
+        axis, add(scale(cross(d_out, n), dot(d_in, n)), scale(cross(d_in, n), dot(d_out, n)))
+    )
 
 
 def refraction_angle(d_in: Vec, d_out: Vec, n: Vec, eta: Any) -> Any:

@@ -103,9 +103,7 @@ def _coefficient_kernel(chain: Chain, rng: random.Random) -> tuple[Kernel, list,
     outputs = tuple(("a", k, terms_a[e]) for k, e in enumerate(kept_a)) + tuple(
         ("b", k, terms_b[e]) for k, e in enumerate(kept_b)
     )
-    kernel = Kernel(
-        "coefficients", builder, probe.inputs, outputs, ("in",), ("a", "b")
-    )
+    kernel = Kernel("coefficients", builder, probe.inputs, outputs, ("in",), ("a", "b"))
     return kernel, kept_a, kept_b
 
 

@@ -1,4 +1,4 @@
-"""Polynomials whose coefficients are IR values, so polynomial arithmetic becomes straight-line code.
+"""Polynomials with IR-value coefficients, so polynomial arithmetic becomes straight-line code.
 
 A :class:`BiPoly` in (u, v) is a sparse map from exponent pairs to IR nodes; a :class:`UniPoly` in v
 is a dense coefficient list. Only structurally non-zero coefficients are stored, which is how

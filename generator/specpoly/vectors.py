@@ -9,27 +9,27 @@ Vec = tuple[Any, Any, Any]
 
 
 def add(a: Sequence, b: Sequence) -> Vec:
-    """a + b."""
+    """A + b."""
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
 def sub(a: Sequence, b: Sequence) -> Vec:
-    """a - b."""
+    """A - b."""
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
 def scale(a: Sequence, s: Any) -> Vec:
-    """a * s for a ring element s."""
+    """A * s for a ring element s."""
     return (a[0] * s, a[1] * s, a[2] * s)
 
 
 def dot(a: Sequence, b: Sequence) -> Any:
-    """a . b."""
+    """A . b."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def cross(a: Sequence, b: Sequence) -> Vec:
-    """a x b."""
+    """A x b."""
     return (
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],

@@ -9,6 +9,7 @@
 
 #include "specpoly/bench.hpp"
 #include "specpoly/chain_table.hpp"
+#include "specpoly/roots.hpp"
 #include "specpoly/solver.hpp"
 
 namespace py = pybind11;
@@ -40,10 +41,10 @@ std::vector<Query> make_queries(const std::string& chain, const Array& starts, c
   const auto t = triangles.unchecked<5>();
   const auto h = eta.unchecked<2>();
   const py::ssize_t n = s.shape(0);
-  if (s.shape(1) != 3 || e.shape(0) != n || e.shape(1) != 3 || t.shape(0) != n ||
-      t.shape(2) != 2 || t.shape(3) != 3 || t.shape(4) != 3 || h.shape(0) != n ||
-      h.shape(1) != t.shape(1))
-    throw QueryError("batch: arrays must be starts (N,3), ends (N,3), triangles (N,k,2,3,3), eta (N,k)");
+  if (s.shape(1) != 3 || e.shape(0) != n || e.shape(1) != 3 || t.shape(0) != n || t.shape(2) != 2 ||
+      t.shape(3) != 3 || t.shape(4) != 3 || h.shape(0) != n || h.shape(1) != t.shape(1))
+    throw QueryError(
+        "batch: arrays must be starts (N,3), ends (N,3), triangles (N,k,2,3,3), eta (N,k)");
   std::vector<Query> queries(static_cast<size_t>(n));
   for (py::ssize_t i = 0; i < n; ++i) {
     Query& q = queries[static_cast<size_t>(i)];
@@ -165,10 +166,33 @@ PYBIND11_MODULE(_specpoly, m) {
       "Raw generated kernels on rows of the flat input layout: a, b, Bézout entries, det.");
 
   m.def(
+      "find_roots",
+      [](const std::vector<double>& coeffs, double lo, double hi, const std::string& precision) {
+        if (coeffs.empty() || coeffs.size() > size_t(Capacity::kDetDegree) + 1)
+          throw QueryError("coeffs: need 1.." + std::to_string(Capacity::kDetDegree + 1) +
+                           " values");
+        const int degree = static_cast<int>(coeffs.size()) - 1;
+        std::vector<double> out;
+        if (parse_precision(precision) == Precision::kFloat) {
+          std::vector<float> c(coeffs.begin(), coeffs.end()), r(coeffs.size());
+          const int n =
+              find_roots<Capacity::kDetDegree>(c.data(), degree, float(lo), float(hi), r.data());
+          out.assign(r.begin(), r.begin() + n);
+        } else {
+          std::vector<double> r(coeffs.size());
+          const int n = find_roots<Capacity::kDetDegree>(coeffs.data(), degree, lo, hi, r.data());
+          out.assign(r.begin(), r.begin() + n);
+        }
+        return out;
+      },
+      py::arg("coeffs"), py::arg("lo") = 0.0, py::arg("hi") = 1.0, py::arg("precision") = "double",
+      "Real roots in [lo, hi] by the runtime's root finder.");
+
+  m.def(
       "solve_batch",
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
-         const Array& eta, const std::string& precision, int newton_steps,
-         double inside_tolerance, double law_tolerance) {
+         const Array& eta, const std::string& precision, int newton_steps, double inside_tolerance,
+         double law_tolerance) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Precision p = parse_precision(precision);
         const Options o = make_options(newton_steps, inside_tolerance, law_tolerance);
@@ -198,7 +222,9 @@ PYBIND11_MODULE(_specpoly, m) {
         }();
         py::dict d;
         d["us_per_tuple"] = r.us_per_tuple;
-        d["phases"] = r.phases;
+        py::dict phases;  // insertion-ordered: phase order
+        for (const auto& [name, us] : r.phases) phases[py::str(name)] = us;
+        d["phases"] = phases;
         d["tuples"] = r.tuples;
         d["repeats"] = r.repeats;
         d["paths"] = r.paths;

@@ -41,8 +41,8 @@ BenchResult bench_typed(const std::vector<Query>& queries, const Options& option
   phases.reserve(queries.size());
   for (const Query& q : queries) phases.emplace_back(q, options);
   auto state = std::make_unique<TupleState<Scalar>>();
-  static const char* names[] = {"pack", "coefficients", "bezout", "determinant", "roots",
-                                "validation"};
+  static const char* names[] = {"pack",        "coefficients", "bezout",
+                                "determinant", "roots",        "validation"};
   constexpr int kPhases = 6;
   std::vector<std::vector<double>> prefix(kPhases);
   BenchResult result;
@@ -58,7 +58,7 @@ BenchResult bench_typed(const std::vector<Query>& queries, const Options& option
   double previous = 0;
   for (int d = 0; d < kPhases; ++d) {
     const double m = median(prefix[d]);
-    result.phases[names[d]] = std::max(0.0, m - previous);
+    result.phases.emplace_back(names[d], std::max(0.0, m - previous));
     previous = m;
   }
   result.us_per_tuple = median(prefix[kPhases - 1]);

@@ -35,7 +35,7 @@ Vec3<double> gauge_axis(const Vec3<double>& s, const Vec3<double>& normal) {
   const double ls = length(s), ln = length(normal), lk = length(k);
   if (lk > 1e-3 * ls * ln) return k * (1.0 / lk);
   const Vec3<double> d = s * (1.0 / ls);
-  const Vec3<double> helper = std::abs(d.x) < 0.57 ? Vec3<double>{1, 0, 0}
+  const Vec3<double> helper = std::abs(d.x) < 0.57   ? Vec3<double>{1, 0, 0}
                               : std::abs(d.y) < 0.57 ? Vec3<double>{0, 1, 0}
                                                      : Vec3<double>{0, 0, 1};
   return normalize(cross(d, helper));
@@ -159,7 +159,7 @@ void Phases<Scalar>::bezout(TupleState<Scalar>& s) const {
       return;
     }
     std::vector<std::vector<Scalar>> ra(du + 1), rb(du + 1);
-    auto rows = [&](const Scalar* c, const int (*e)[2], int terms,
+    auto rows = [&](const Scalar* c, const int(*e)[2], int terms,
                     std::vector<std::vector<Scalar>>& out) {
       for (int t = 0; t < terms; ++t) {
         if (e[t][0] > du || abs(c[t]) <= noise) continue;
@@ -172,7 +172,10 @@ void Phases<Scalar>::bezout(TupleState<Scalar>& s) const {
     rows(s.b, k.exp_b, k.terms_b, rb);
     std::vector<Scalar> det;
     reduced_determinant(ra, rb, du, det);
-    s.det_degree = std::min<int>(static_cast<int>(det.size()) - 1, Capacity::kDetDegree);
+    s.det_degree = static_cast<int>(det.size()) - 1;
+    if (s.det_degree > Capacity::kReducedDetDegree) {
+      throw std::logic_error("reduced determinant degree exceeds its bound");
+    }
     for (int i = 0; i <= s.det_degree; ++i) s.det[i] = det[i];
   }
 }
@@ -197,8 +200,12 @@ void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
   s.v_count = 0;
   if (s.det_degree < 1) return;
   const Scalar slack = Scalar(inside_tolerance_);
-  s.v_count = find_roots<Capacity::kDetDegree>(s.det, s.det_degree, -slack, Scalar(1) + slack,
-                                               s.v_roots);
+  // The generated degree gets its own, smaller instantiation: scratch sized to the degree.
+  s.v_count = s.det_degree <= Capacity::kDetDegree
+                  ? find_roots<Capacity::kDetDegree>(s.det, s.det_degree, -slack, Scalar(1) + slack,
+                                                     s.v_roots)
+                  : find_roots<Capacity::kReducedDetDegree>(s.det, s.det_degree, -slack,
+                                                            Scalar(1) + slack, s.v_roots);
   s.result.stats.v_roots = s.v_count;
   int degree = s.det_degree;
   while (degree > 0 && s.det[degree] == Scalar(0)) --degree;
@@ -243,7 +250,7 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) co
     return;
   }
   // A root found twice (from both polynomials, or a double root) is one path.
-  const double same = sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-7;
+  const double same = sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-5;
   for (Path& p : s.result.paths) {
     if (std::abs(p.vertices[0].u - ud) < same && std::abs(p.vertices[0].v - vd) < same) {
       if (verdict.residual < p.residual) p = Path{{{x, ud, vd}}, verdict.residual};
@@ -266,8 +273,8 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
     // u comes from the polynomial of lower u-degree; the other one must (nearly) vanish there.
     // When the preferred one vanishes identically at this v, the other one supplies u.
     Scalar ca[Capacity::kSize + 1], cb[Capacity::kSize + 1], us[Capacity::kSize];
-    fa.in_u(v, ca, da);
-    fb.in_u(v, cb, db);
+    fa.in_u(v, ca);
+    fb.in_u(v, cb);
     const bool a_first = da <= db;
     const Scalar* first = a_first ? ca : cb;
     int d_first = a_first ? da : db;

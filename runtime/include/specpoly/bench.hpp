@@ -1,8 +1,8 @@
 // Per-phase timing of the solver over a set of tuples, on the calling thread.
 #pragma once
 
-#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "specpoly/query.hpp"
@@ -10,8 +10,8 @@
 namespace specpoly {
 
 struct BenchResult {
-  double us_per_tuple = 0;               // median over repeats of the whole solve
-  std::map<std::string, double> phases;  // median µs per tuple of each phase
+  double us_per_tuple = 0;                             // median over repeats of the whole solve
+  std::vector<std::pair<std::string, double>> phases;  // median µs per tuple, in phase order
   int tuples = 0;
   int repeats = 0;
   long paths = 0;

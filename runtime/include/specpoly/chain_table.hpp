@@ -30,6 +30,8 @@ struct Capacity {
   static constexpr int kSize = generated::kMaxSize;
   static constexpr int kEntryDegree = generated::kMaxEntryDegree;
   static constexpr int kDetDegree = generated::kMaxDetDegree;
+  static constexpr int kReducedDetDegree = generated::kMaxReducedDetDegree;
+  static constexpr int kVDegree = kReducedDetDegree;
 };
 
 // nullptr when the chain has no generated kernels.

@@ -19,10 +19,10 @@ struct TupleState {
   Scalar in[Capacity::kInputs];
   Scalar a[Capacity::kTerms], b[Capacity::kTerms];
   Scalar r[Capacity::kSize * Capacity::kSize * (Capacity::kEntryDegree + 1)];
-  Scalar det[Capacity::kDetDegree + 1];
+  Scalar det[Capacity::kReducedDetDegree + 1];
   int det_degree = -1;
   bool full_degree = true;
-  Scalar v_roots[Capacity::kDetDegree];
+  Scalar v_roots[Capacity::kReducedDetDegree];
   int v_count = 0;
   double eta[8];
   Result result;

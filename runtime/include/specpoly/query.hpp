@@ -46,13 +46,13 @@ struct Path {
 };
 
 struct SolveStats {
-  int det_degree = 0;       // effective degree of det R(v) after trimming
-  int bezout_size = 0;      // size of the Bézout matrix actually used
+  int det_degree = 0;           // effective degree of det R(v) after trimming
+  int bezout_size = 0;          // size of the Bézout matrix actually used
   bool reduced_degree = false;  // the u-degree dropped and the runtime Bézout path ran
-  bool degenerate = false;  // a or b vanished identically: no isolated solutions exist
-  int v_roots = 0;          // roots of det R(v) in the search interval
-  int candidates = 0;       // (u, v) pairs that went to validation
-  int rejected = 0;         // candidates that failed validation
+  bool degenerate = false;      // a or b vanished identically: no isolated solutions exist
+  int v_roots = 0;              // roots of det R(v) in the search interval
+  int candidates = 0;           // (u, v) pairs that went to validation
+  int rejected = 0;             // candidates that failed validation
 };
 
 struct Result {

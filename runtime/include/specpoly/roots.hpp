@@ -1,10 +1,17 @@
 // Real roots of univariate polynomials on an interval by recursive derivative-based isolation
 // (after C. Yuksel, "High-Performance Polynomial Root Finding for Graphics", HPG 2022).
 //
-// The roots of p' split [lo, hi] into pieces on which p is monotonic, so each piece holds at most
-// one root and a sign change brackets it. The roots of p' are found the same way from p'', and so
-// on down to a quadratic that is solved in closed form. Each bracketed root is polished by Newton
-// steps that fall back to bisection, which keeps convergence guaranteed.
+// Between consecutive roots of p' the polynomial p is monotonic, so a sign change brackets its
+// only root there; the roots of p' come from p'' the same way, down to a closed-form linear or
+// quadratic. Each bracketed root is polished by safeguarded Newton-type steps with a bisection
+// fallback, which keeps convergence guaranteed.
+//
+// One refinement over the plain scheme roughly halves the work: the recursion steps two
+// derivative orders at a time. Between consecutive roots of p'' the polynomial p is convex or
+// concave, so it has at most one extremum and at most two roots there, and the values and slopes
+// at the piece ends usually settle the piece without the extremum: opposite signs mean exactly
+// one root, and an extremum that points away from zero (or whose tangent-line bound does) means
+// none. Only the remaining pieces solve p' = 0 for the extremum, on which p' is monotonic.
 //
 // Header-only, no heap, no exceptions. Math calls are unqualified (after `using std::...`) so that
 // a user-defined Scalar can supply them through argument-dependent lookup.
@@ -46,13 +53,66 @@ namespace detail {
 template <typename Scalar>
 struct RootLimits {
   // Bisection alone needs about `digits` halvings from an O(1) bracket, so these caps leave room
-  // for a few non-productive Newton steps while still bounding the work on pathological input.
+  // for a few non-productive steps while still bounding the work on pathological input.
   static constexpr int kMaxIter = std::numeric_limits<Scalar>::digits > 24 ? 64 : 40;
 };
 
-// Collects roots in ascending order. Dropping near-duplicates here is what turns a tangential
-// root seen from both sides, or an exact zero at a piece boundary, into a single report. The
-// capacity check keeps degenerate input from ever writing past the caller's buffer.
+constexpr int floor_pow2(int n) {
+  int m = 1;
+  while (m * 2 <= n) m *= 2;
+  return m;
+}
+
+constexpr int ilog2(int n) {
+  int k = 0;
+  while ((2 << k) <= n) ++k;
+  return k;
+}
+
+// pw[j] = x^(2^j), as many as a degree-N Estrin evaluation needs.
+template <int N, typename Scalar>
+struct Powers {
+  static constexpr int kCount = N >= 2 ? ilog2(N) + 1 : 1;
+  Scalar pw[kCount];
+  explicit Powers(Scalar x) {
+    pw[0] = x;
+    for (int j = 1; j < kCount; ++j) pw[j] = pw[j - 1] * pw[j - 1];
+  }
+};
+
+// Estrin's scheme at compile-time degree N: p = low(x) + x^M high(x) with M the largest power of
+// two <= N. The solver is bound by the latency of these evaluations, and this tree has depth
+// log2(N) instead of Horner's N dependent multiply-adds.
+template <int N, typename Scalar>
+inline Scalar estrin(const Scalar* c, const Scalar* pw) {
+  if constexpr (N <= 0) {
+    return c[0];
+  } else if constexpr (N == 1) {
+    return c[0] + c[1] * pw[0];
+  } else {
+    constexpr int M = floor_pow2(N);
+    return estrin<M - 1>(c, pw) + pw[ilog2(M)] * estrin<N - M>(c + M, pw);
+  }
+}
+
+template <typename Scalar>
+inline bool opposite(Scalar u, Scalar v) {
+  return (u < Scalar(0) && v > Scalar(0)) || (u > Scalar(0) && v < Scalar(0));
+}
+
+// sum |c_i| ax^i, with ax = |x|: the size of the terms that cancel in p(x), i.e. the scale of the
+// rounding noise in a computed p(x).
+template <typename Scalar>
+inline Scalar eval_abs_poly(const Scalar* c, int degree, Scalar ax) {
+  using std::abs;
+  Scalar s = abs(c[degree]);
+  for (int i = degree - 1; i >= 0; --i) s = s * ax + abs(c[i]);
+  return s;
+}
+
+// Collects roots in ascending order. Dropping near-duplicates here is what turns an exact zero
+// at a piece boundary, found from both sides, into a single report. The capacity check keeps
+// degenerate input from ever writing past the caller's buffer.
 template <typename Scalar>
 struct RootSink {
   Scalar* out;
@@ -66,163 +126,292 @@ struct RootSink {
   }
 };
 
-// sum |c_i| ax^i, with ax = |x|: the size of the terms that cancel in p(x), i.e. the scale of the
-// rounding noise in a computed p(x).
+// Tolerances of one level. Only the final level uses touch and merge; on the levels below, a
+// near-double root of a derivative just yields two close critical points, which is harmless.
 template <typename Scalar>
-inline Scalar eval_abs_poly(const Scalar* c, int degree, Scalar ax) {
-  using std::abs;
-  Scalar s = abs(c[degree]);
-  for (int i = degree - 1; i >= 0; --i) s = s * ax + abs(c[i]);
-  return s;
-}
+struct Tolerances {
+  Scalar rtol;   // accuracy of the roots reported by this level
+  Scalar ctol;   // accuracy of extrema that only delimit pieces
+  Scalar xtol;   // merge distance
+  Scalar touch;  // |p(x*)| <= touch * scale at an extremum without sign change: tangential root
+  Scalar merge;  // |p(x*)| <= merge * scale: adjacent sign changes are rounding noise
+};
 
-// A value indistinguishable from zero at a local extremum is a tangential root: flushing it to
-// exactly zero makes the caller report the extremum itself and skip both neighboring pieces, so
-// the root is not reported twice (once from each side) at noise-determined positions.
-// `bound` >= scale anywhere in the interval lets the common case skip the extra Horner pass.
+// An extremum value decides how the pieces next to it are treated. Flushing it to exactly zero
+// makes the caller report the extremum itself and skip both neighboring pieces: right for a
+// tangential root without a sign change, and for one whose sign changes are below the rounding
+// noise, which would otherwise be reported twice at noise-determined positions.
 template <typename Scalar>
-inline Scalar flush_touch(const Scalar* c, int degree, Scalar x, Scalar fx, Scalar touch,
-                          Scalar bound) {
+inline Scalar classify_extremum(const Scalar* c, int degree, Scalar x, Scalar fx, Scalar f_left,
+                                Scalar f_right, const Tolerances<Scalar>& tol) {
   using std::abs;
+  if (!(tol.touch > Scalar(0))) return fx;
   const Scalar afx = abs(fx);
-  if (afx <= touch * bound && afx <= touch * eval_abs_poly(c, degree, abs(x))) return Scalar(0);
+  const Scalar scale = eval_abs_poly(c, degree, abs(x));
+  if (afx <= tol.merge * scale) return Scalar(0);
+  if (afx <= tol.touch * scale && !opposite(f_left, fx) && !opposite(fx, f_right)) {
+    return Scalar(0);
+  }
   return fx;
 }
 
-// Root of p in (a, b) given f(a), f(b) of strictly opposite signs. Safeguarded Newton in the
-// style of rtsafe: a step that leaves the bracket, or that is not at least halving the step of two
-// iterations ago, is replaced by bisection, so the bracket keeps shrinking geometrically.
-template <typename Scalar>
-inline Scalar bracketed_root(const Scalar* c, int degree, Scalar a, Scalar b, Scalar fa,
-                             Scalar fb, Scalar xtol) {
+// Root of p (degree N, derivatives dc and d2c) in (a, b) given f(a), f(b) of strictly opposite
+// signs, starting at x0. Safeguarded in the style of rtsafe: a step that leaves the bracket, or
+// that is not at least halving the step of two iterations ago, is replaced by bisection, so the
+// bracket keeps shrinking geometrically. The step is Newton's with Halley's curvature
+// correction: p'' costs an evaluation that runs in parallel with p and p', and cubic convergence
+// saves about one latency-bound iteration per root.
+template <int N, typename Scalar>
+inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2c, Scalar a,
+                             Scalar b, Scalar fa, Scalar x0, Scalar tol) {
   using std::abs;
   const Scalar half(0.5);
   const bool rising = fa < Scalar(0);
-  // The secant through the bracket ends is a much better start than the midpoint when p is
-  // close to linear on the piece, which is the usual case once pieces are small.
-  Scalar x = a - fa * (b - a) / (fb - fa);
-  if (!(x > a && x < b)) x = half * (a + b);
+  Scalar x = (x0 > a && x0 < b) ? x0 : half * (a + b);
   Scalar step_old = b - a;
   Scalar step = step_old;
-  bool was_newton = false;
+  bool was_halley = false;
   for (int it = 0; it < RootLimits<Scalar>::kMaxIter; ++it) {
-    Scalar f, df;
-    eval_poly_deriv(c, degree, x, f, df);
+    const Powers<N, Scalar> pw(x);
+    const Scalar f = estrin<N>(c, pw.pw);
+    const Scalar df = estrin<N - 1>(dc, pw.pw);
+    const Scalar d2f = N >= 2 ? estrin<N - 2>(d2c, pw.pw) : Scalar(0);
     if (f == Scalar(0)) return x;
-    if ((f < Scalar(0)) == rising) {
-      a = x;
-    } else {
-      b = x;
-    }
-    const Scalar newton = f / df;
-    const Scalar an = abs(newton);
+    const bool below = (f < Scalar(0)) == rising;
+    a = below ? x : a;
+    b = below ? b : x;
+    const Scalar dx = f * df / (df * df - half * f * d2f);
+    const Scalar adx = abs(dx);
     // Tested before the bracket check: a converged iterate usually sits on a bracket end, where
     // even a sub-ulp step would look like it leaves the bracket and trigger useless bisection.
-    if (an <= xtol) return x - newton;
-    Scalar xn = x - newton;
-    // The negated comparison also catches df == 0 and NaN steps.
-    if (!(xn > a && xn < b) || an * Scalar(2) > abs(step_old)) {
+    if (adx <= tol) return x - dx;
+    Scalar xn = x - dx;
+    // The negated comparison also catches zero denominators and NaN steps.
+    if (!(xn > a && xn < b) || adx * Scalar(2) > abs(step_old)) {
       xn = half * (a + b);
-      if (b - a <= xtol) return xn;
+      if (b - a <= tol) return xn;
       step_old = step;
       step = x - xn;
-      was_newton = false;
+      was_halley = false;
     } else {
-      // Quadratic convergence predicts the error after this step as |s_k|^3 / s_{k-1}^2; when
-      // that is already below xtol the confirming evaluation can be skipped.
-      if (was_newton && an * an * an <= xtol * step * step) return xn;
+      // Cubic convergence predicts the error after this step as |s_k|^4 / |s_{k-1}|^3; when that
+      // is already below tol the confirming evaluation can be skipped.
+      if (was_halley && adx * adx * adx * adx <= tol * abs(step * step * step)) return xn;
       step_old = step;
-      step = newton;
-      was_newton = true;
+      step = dx;
+      was_halley = true;
     }
     x = xn;
   }
   return x;
 }
 
-// Closed-form roots of q0 + q1 x + q2 x^2 (q2 != 0) in [lo, hi].
+// Start for a root of p in (a, b) where p is convex or concave, from the end whose tangent
+// undershoots the root (Fourier's condition f f'' > 0): that tangent's zero lies between the end
+// and the root, so the first step cannot overshoot.
 template <typename Scalar>
-inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, Scalar xtol, Scalar touch,
-                           Scalar* out, int cap) {
+inline Scalar fourier_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Scalar ga, Scalar gb,
+                            bool convex) {
+  const bool from_b = (fb > Scalar(0)) == convex;
+  const Scalar x = from_b ? b - fb / gb : a - fa / ga;
+  if (x > a && x < b) return x;
+  return a + (b - a) * (fa / (fa - fb));
+}
+
+// Start for the root of p' in (a, b) where p' is monotonic and flat at ends that are roots of
+// p'': a parabola with vertex at the flat end, or for two flat ends the cubic smoothstep, whose
+// inverse is approximated by sqrt(s/3) (1 + 0.449 s) (error < 0.01). A secant start would land
+// in the flat part, where Newton steps are poor.
+template <typename Scalar>
+inline Scalar flat_start(Scalar a, Scalar b, Scalar ga, Scalar gb, bool flat_a, bool flat_b) {
+  using std::sqrt;
+  const Scalar half(0.5);
+  const Scalar s = ga / (ga - gb);  // fraction of the change of p' at its root, in (0, 1)
+  if (flat_a && flat_b) {
+    const Scalar u = s < half ? s : Scalar(1) - s;
+    const Scalar t = sqrt(u * Scalar(1.0 / 3.0)) * (Scalar(1) + Scalar(0.449) * u);
+    return s < half ? a + (b - a) * t : b - (b - a) * t;
+  }
+  if (flat_a) return a + (b - a) * sqrt(s);
+  if (flat_b) return b - (b - a) * sqrt(Scalar(1) - s);
+  return a + (b - a) * s;
+}
+
+// Closed-form roots of q0 + q1 x + q2 x^2 (q2 != 0) in [lo, hi], with the extremum rules of
+// classify_extremum at the vertex.
+template <typename Scalar>
+inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Tolerances<Scalar>& tol,
+                           Scalar* out) {
   using std::abs;
   using std::sqrt;
-  RootSink<Scalar> sink{out, cap, xtol, 0};
+  RootSink<Scalar> sink{out, 2, tol.xtol, 0};
   const Scalar flo = eval_poly(q, 2, lo);
   const Scalar fhi = eval_poly(q, 2, hi);
-  if (flo == Scalar(0)) sink.push(lo);
+  // Adding same-signed terms avoids the cancellation of the textbook formula. A sign change can
+  // coexist with a rounded discriminant <= 0 only at a double root, where both formulas give xv.
   const Scalar xv = -q[1] / (Scalar(2) * q[2]);
-  bool touched = false;
-  if (xv >= lo && xv <= hi) {
-    // Same tangency rule as the higher levels; it also merges two roots too close to resolve.
-    const Scalar fv = eval_poly(q, 2, xv);
-    touched = abs(fv) <= touch * eval_abs_poly(q, 2, abs(xv));
-    if (touched) sink.push(xv);
+  const Scalar disc = q[1] * q[1] - Scalar(4) * q[2] * q[0];
+  const Scalar sd = disc > Scalar(0) ? sqrt(disc) : Scalar(0);
+  const Scalar t = Scalar(-0.5) * (q[1] < Scalar(0) ? q[1] - sd : q[1] + sd);
+  Scalar r0 = t != Scalar(0) ? t / q[2] : xv;
+  Scalar r1 = t != Scalar(0) ? q[0] / t : xv;
+  if (r1 < r0) {
+    const Scalar tmp = r0;
+    r0 = r1;
+    r1 = tmp;
   }
-  if (!touched) {
-    const Scalar disc = q[1] * q[1] - Scalar(4) * q[2] * q[0];
-    if (disc > Scalar(0)) {
-      // Adding same-signed terms avoids the cancellation of the textbook formula.
-      const Scalar s = sqrt(disc);
-      const Scalar t = Scalar(-0.5) * (q[1] < Scalar(0) ? q[1] - s : q[1] + s);
-      Scalar r0 = t / q[2];
-      Scalar r1 = q[0] / t;
-      if (r1 < r0) {
-        const Scalar tmp = r0;
-        r0 = r1;
-        r1 = tmp;
-      }
-      if (r0 >= lo && r0 <= hi) sink.push(r0);
-      if (r1 >= lo && r1 <= hi) sink.push(r1);
-    }
+  // Sign changes decide which roots exist; the formulas only place them, clamped to the piece so
+  // that rounding cannot drop a root that the signs prove.
+  auto clamp = [](Scalar x, Scalar l, Scalar h) { return x < l ? l : (x > h ? h : x); };
+  if (flo == Scalar(0)) sink.push(lo);
+  if (xv > lo && xv < hi) {
+    const Scalar fv = classify_extremum(q, 2, xv, eval_poly(q, 2, xv), flo, fhi, tol);
+    if (opposite(flo, fv)) sink.push(clamp(r0, lo, xv));
+    if (fv == Scalar(0)) sink.push(xv);
+    if (opposite(fv, fhi)) sink.push(clamp(r1, xv, hi));
+  } else if (opposite(flo, fhi)) {
+    // Monotonic on [lo, hi]: the vertex is outside, so is one of the two roots.
+    sink.push(clamp(xv <= lo ? r1 : r0, lo, hi));
   }
   if (fhi == Scalar(0)) sink.push(hi);
   return sink.count;
 }
 
-// Roots in [lo, hi] of p (degree >= 3) given crit[0..m), the ascending roots of p' in [lo, hi].
 template <typename Scalar>
-inline int level_roots(const Scalar* c, int degree, const Scalar* crit, int m, Scalar lo,
-                       Scalar hi, Scalar xtol, Scalar touch, Scalar touch_bound, Scalar* out,
-                       int cap) {
-  RootSink<Scalar> sink{out, cap, xtol, 0};
-  Scalar xa = lo;
-  Scalar fa = eval_poly(c, degree, lo);
-  if (fa == Scalar(0)) sink.push(lo);
+struct LevelArgs {
+  const Scalar* c;     // p, degree N >= 3
+  const Scalar* dc;    // p'
+  const Scalar* d2c;   // p''
+  const Scalar* d3c;   // p'''
+  const Scalar* infl;  // ascending roots of p'' in [lo, hi]
+  int m;               // how many
+  Scalar lo, hi;
+  Tolerances<Scalar> tol;
+  Scalar touch_bound;  // >= touch * sum |c_i| |x|^i anywhere on [lo, hi]
+  Scalar merge_bound;  // same for merge
+  Scalar* out;         // room for N roots
+};
+
+// Roots of p on [a, b], a piece between consecutive roots of p'' (or lo, hi), given p and p' at
+// its ends. flat_a / flat_b: the end is a root of p'', i.e. p' is flat there.
+template <int N, typename Scalar>
+inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar fa, Scalar fb,
+                        Scalar ga, Scalar gb, bool flat_a, bool flat_b, RootSink<Scalar>& sink) {
+  using std::abs;
+  const Scalar rtol = g.tol.rtol;
+  if (!opposite(ga, gb)) {
+    // p' keeps its sign: p is monotonic, with a root exactly when the ends disagree in sign.
+    if (opposite(fa, fb)) {
+      const Scalar x0 = fourier_start(a, b, fa, fb, ga, gb, gb > ga);
+      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, b, fa, x0, rtol));
+    }
+    return;
+  }
+  // One extremum inside. Orient values so that it is a minimum (convex case).
+  const bool convex = ga < Scalar(0);
+  const Scalar sfa = convex ? fa : -fa;
+  const Scalar sfb = convex ? fb : -fb;
+  bool need_extremum;
+  if (sfa > Scalar(0) && sfb > Scalar(0)) {
+    // Tangents at the ends lie below a convex function, so their intersection bounds the
+    // minimum from below; most pieces without roots are rejected here without solving p' = 0.
+    const Scalar xi = (fb - fa + ga * a - gb * b) / (ga - gb);
+    const Scalar lb = fa + ga * (xi - a);
+    need_extremum = (convex ? lb : -lb) <= g.touch_bound;
+  } else if (sfa < Scalar(0) && sfb < Scalar(0)) {
+    // The minimum is below both ends: no root, and a tangential root only if both are tiny.
+    need_extremum = -sfa <= g.touch_bound && -sfb <= g.touch_bound;
+  } else if (sfa != Scalar(0) && sfb != Scalar(0)) {
+    // Exactly one root, on the side of the positive end. The extremum only matters if it may be
+    // so close to zero that the root has to be merged into it.
+    need_extremum = (sfa < Scalar(0) ? -sfa : -sfb) <= g.merge_bound;
+    if (!need_extremum) {
+      const Scalar x0 = fourier_start(a, b, fa, fb, ga, gb, convex);
+      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, b, fa, x0, rtol));
+      return;
+    }
+  } else {
+    need_extremum = true;  // an exact zero at an end; resolve with the extremum (rare)
+  }
+  if (!need_extremum) return;
+
+  const Scalar x0 = flat_start(a, b, ga, gb, flat_a, flat_b);
+  const Scalar xc = bracketed_root<N - 1>(g.dc, g.d2c, g.d3c, a, b, ga, x0, g.tol.ctol);
+  const Scalar fc =
+      classify_extremum(g.c, N, xc, estrin<N>(g.c, Powers<N, Scalar>(xc).pw), fa, fb, g.tol);
+  // Both halves are monotonic, with p' = 0 at xc, so the outer end is the Fourier end.
+  if (opposite(fa, fc)) {
+    const Scalar s0 = fourier_start(a, xc, fa, fc, ga, Scalar(0), convex);
+    sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, xc, fa, s0, rtol));
+  }
+  if (fc == Scalar(0)) sink.push(xc);
+  if (opposite(fc, fb)) {
+    const Scalar s1 = fourier_start(xc, b, fc, fb, Scalar(0), gb, convex);
+    sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, xc, b, fc, s1, rtol));
+  }
+}
+
+// Roots of a degree-N (N >= 3) level in [lo, hi] from the roots of its second derivative.
+template <int N, typename Scalar>
+inline int level_roots(const LevelArgs<Scalar>& g) {
+  const int m = g.m;
+  Scalar xs[N];  // m <= N - 2 inflection points plus lo and hi
+  Scalar fs[N];
+  Scalar gs[N];
+  // All values first: they are independent, so their latencies overlap.
+  auto eval_at = [&](int j, Scalar x) {
+    const Powers<N, Scalar> pw(x);
+    xs[j] = x;
+    fs[j] = estrin<N>(g.c, pw.pw);
+    gs[j] = estrin<N - 1>(g.dc, pw.pw);
+  };
+  eval_at(0, g.lo);
+  for (int j = 0; j < m; ++j) eval_at(j + 1, g.infl[j]);
+  eval_at(m + 1, g.hi);
+
+  RootSink<Scalar> sink{g.out, N, g.tol.xtol, 0};
+  if (fs[0] == Scalar(0)) sink.push(xs[0]);
   for (int j = 0; j <= m; ++j) {
-    Scalar xb, fb;
-    if (j < m) {
-      xb = crit[j];
-      fb = flush_touch(c, degree, xb, eval_poly(c, degree, xb), touch, touch_bound);
-    } else {
-      xb = hi;
-      fb = eval_poly(c, degree, hi);
-    }
-    // A zero endpoint is already reported and, p being monotonic on the piece, is its only root.
-    if (fa != Scalar(0) && fb != Scalar(0) && ((fa < Scalar(0)) != (fb < Scalar(0)))) {
-      sink.push(bracketed_root(c, degree, xa, xb, fa, fb, xtol));
-    }
-    if (fb == Scalar(0)) sink.push(xb);
-    xa = xb;
-    fa = fb;
+    piece_roots<N>(g, xs[j], xs[j + 1], fs[j], fs[j + 1], gs[j], gs[j + 1], j > 0, j < m, sink);
+    if (fs[j + 1] == Scalar(0)) sink.push(xs[j + 1]);
   }
   return sink.count;
 }
+
+// Runtime degree -> compile-time degree, so that every level runs fully unrolled evaluations.
+template <int N, typename Scalar>
+struct LevelDispatch {
+  static int run(int degree, const LevelArgs<Scalar>& g) {
+    if (degree == N) return level_roots<N>(g);
+    return LevelDispatch<N - 1, Scalar>::run(degree, g);
+  }
+};
+
+template <typename Scalar>
+struct LevelDispatch<2, Scalar> {
+  static int run(int, const LevelArgs<Scalar>&) { return 0; }
+};
 
 }  // namespace detail
 
 // Writes every real root of p(x) = c[0] + ... + c[degree] x^degree in [lo, hi] to roots[] in
 // ascending order and returns how many; roots[] needs room for `degree` entries.
-// A root is reported where p changes sign, where p is exactly zero at lo or hi, and at a local
-// extremum x* in [lo, hi] with |p(x*)| <= touch_tol * sum |c_i| |x*|^i (tangential roots).
+//
+// Reported: every sign change of p; exact zeros of p at lo and hi; and local extrema x* in
+// [lo, hi] with |p(x*)| <= touch_tol * scale(x*), scale(x) = sum |c_i| |x|^i, that have no sign
+// change next to them (tangential roots). When |p(x*)| is below the rounding noise of the
+// evaluation itself, min(touch_tol, (2 degree + 1) eps) * scale(x*), the sign changes next to
+// x* cannot be told from a double root, and x* is reported once in their place.
 // Roots closer than xtol are reported once. Leading coefficients below 8 eps max|c_i| are
-// dropped. Returns 0 for the zero polynomial, for non-finite coefficients or bounds that are NaN,
-// and when the effective degree exceeds MaxDegree. Infinite bounds are clipped to the Cauchy
-// root bound. xtol <= 0 selects 4 eps max(1, |lo|, |hi|); touch_tol < 0 selects 64 eps.
+// dropped. Returns 0 for the zero polynomial, for non-finite coefficients, for NaN bounds, and
+// when the effective degree exceeds MaxDegree. Infinite bounds are clipped to the Cauchy root
+// bound. xtol <= 0 selects 4 eps max(1, |lo|, |hi|); touch_tol < 0 selects 64 eps.
 template <int MaxDegree, typename Scalar>
 int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
                Scalar xtol = Scalar(0), Scalar touch_tol = Scalar(-1)) {
   static_assert(MaxDegree >= 1, "MaxDegree must be at least 1");
   using std::abs;
+  using std::sqrt;
   const Scalar eps = std::numeric_limits<Scalar>::epsilon();
   const Scalar big = std::numeric_limits<Scalar>::max();
   if (degree < 0 || !(lo <= hi)) return 0;
@@ -270,41 +459,74 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   if (abs(hi) > rmax) rmax = abs(hi);
   if (!(xtol > Scalar(0))) xtol = Scalar(4) * eps * rmax;
   if (!(touch_tol >= Scalar(0))) touch_tol = Scalar(64) * eps;
+  Scalar merge_tol = Scalar(2 * n + 1) * eps;
+  if (merge_tol > touch_tol) merge_tol = touch_tol;
+
+  // Extrema and inflection points only delimit pieces. An error delta in one changes p there by
+  // about p'' delta^2 / 2, so delta ~ sqrt(eps) / 16 keeps that far below the rounding noise and
+  // saves Newton steps on every level but the last.
+  Scalar ctol = sqrt(eps) * rmax * Scalar(0.0625);
+  if (ctol < xtol) ctol = xtol;
+  const detail::Tolerances<Scalar> final_tol{xtol, ctol, xtol, touch_tol, merge_tol};
+  const detail::Tolerances<Scalar> inner_tol{ctol, ctol, xtol, Scalar(0), Scalar(0)};
 
   if (n == 1) {
     detail::RootSink<Scalar> sink{roots, 1, xtol, 0};
-    const Scalar r = -d[0][0] / d[0][1];
-    if (eval_poly(d[0].data(), 1, lo) == Scalar(0)) sink.push(lo);
-    if (r >= lo && r <= hi) sink.push(r);
-    if (eval_poly(d[0].data(), 1, hi) == Scalar(0)) sink.push(hi);
+    const Scalar flo = eval_poly(d[0].data(), 1, lo);
+    const Scalar fhi = eval_poly(d[0].data(), 1, hi);
+    if (flo == Scalar(0)) sink.push(lo);
+    if (detail::opposite(flo, fhi)) {
+      Scalar r = -d[0][0] / d[0][1];
+      r = r < lo ? lo : (r > hi ? hi : r);
+      sink.push(r);
+    }
+    if (fhi == Scalar(0)) sink.push(hi);
     return sink.count;
   }
+  if (n == 2) return detail::quadratic_roots(d[0].data(), lo, hi, final_tol, roots);
 
-  for (int k = 1; k <= n - 2; ++k) {
+  for (int k = 1; k <= n; ++k) {
     for (int i = 0; i <= n - k; ++i) d[k][i] = d[k - 1][i + 1] * Scalar(i + 1);
   }
 
-  // Critical points of the current level live in one buffer while the next level's roots are
-  // written to the other; the final level writes straight into the caller's array.
+  // The levels solved are p^(k) for k = n-2 or n-1 (closed form), then every second one down to
+  // p itself. Roots of one level live in one buffer while the next level writes the other; the
+  // final level writes straight into the caller's array.
   std::array<Scalar, MaxDegree> buf_a, buf_b;
-  Scalar* crit = buf_a.data();
+  Scalar* infl = buf_a.data();
   Scalar* next = buf_b.data();
-  int m = detail::quadratic_roots(d[n - 2].data(), lo, hi, xtol, touch_tol, n == 2 ? roots : crit,
-                                  2);
-  if (n == 2) return m;
+  int k = (n % 2 == 0) ? n - 2 : n - 1;
+  int m;
+  if (k == n - 2) {
+    m = detail::quadratic_roots(d[k].data(), lo, hi, inner_tol, infl);
+  } else {
+    m = 0;
+    const Scalar r = -d[k][0] / d[k][1];
+    if (r >= lo && r <= hi) infl[m++] = r;
+  }
 
-  // rmax^deg times sum |c_i| bounds the tangency scale on [lo, hi] for the cheap pre-test.
-  Scalar rpow = rmax * rmax;
-  for (int k = n - 3; k >= 0; --k) {
-    const int deg = n - k;
-    rpow *= rmax;
-    Scalar sum_abs(0);
-    for (int i = 0; i <= deg; ++i) sum_abs += abs(d[k][i]);
-    Scalar* out = k == 0 ? roots : next;
-    m = detail::level_roots(d[k].data(), deg, crit, m, lo, hi, xtol, touch_tol, sum_abs * rpow,
-                            out, deg);
-    Scalar* tmp = crit;
-    crit = next;
+  // rmax^n sum |c_i| bounds the scale on [lo, hi], for cheap tests before the exact one.
+  Scalar bound(0);
+  for (int i = n; i >= 0; --i) bound = bound * rmax + abs(d[0][i]);
+
+  for (k -= 2; k >= 0; k -= 2) {
+    const bool final_level = k == 0;
+    Scalar* out = final_level ? roots : next;
+    const detail::LevelArgs<Scalar> args{d[k].data(),
+                                         d[k + 1].data(),
+                                         d[k + 2].data(),
+                                         d[k + 3].data(),
+                                         infl,
+                                         m,
+                                         lo,
+                                         hi,
+                                         final_level ? final_tol : inner_tol,
+                                         final_level ? touch_tol * bound : Scalar(0),
+                                         final_level ? merge_tol * bound : Scalar(0),
+                                         out};
+    m = detail::LevelDispatch<MaxDegree, Scalar>::run(n - k, args);
+    Scalar* tmp = infl;
+    infl = next;
     next = tmp;
   }
   return m;

@@ -1,0 +1,50 @@
+# specpoly: `make demo` and `make test` bootstrap everything on a fresh Debian machine.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+SPECPOLY := $(VENV)/bin/specpoly
+BUILD := build
+JOBS ?= $(shell nproc)
+STAMP := $(VENV)/.requirements.stamp
+CHAINS ?= R,T
+
+.PHONY: all bootstrap generate build test test-cpp test-py demo bench lint format clean
+
+all: build
+
+$(STAMP): requirements.txt pyproject.toml scripts/bootstrap.sh
+	@scripts/bootstrap.sh
+
+bootstrap: $(STAMP)
+	@scripts/bootstrap.sh
+
+generate: $(STAMP)
+	$(SPECPOLY) generate --chains $(CHAINS)
+
+$(BUILD)/build.ninja: $(STAMP) runtime/CMakeLists.txt
+	cmake -S runtime -B $(BUILD) -G Ninja -DPython_EXECUTABLE=$(abspath $(PY)) >/dev/null
+
+build: bootstrap $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure
+	$(PY) -m pytest -q
+
+demo: build
+	$(SPECPOLY) demo
+
+bench: build
+	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --markdown docs/benchmarks.md
+
+lint: bootstrap
+	$(VENV)/bin/ruff check generator tests
+	$(VENV)/bin/ruff format --check generator tests
+	clang-format --dry-run -Werror $$(git ls-files 'runtime/*.cpp' 'runtime/*.hpp' 'tests/*.cpp')
+
+format: bootstrap
+	$(VENV)/bin/ruff format generator tests
+	clang-format -i $$(git ls-files 'runtime/*.cpp' 'runtime/*.hpp' 'tests/*.cpp')
+
+clean:
+	rm -rf $(BUILD) generator/specpoly/_specpoly*.so

@@ -1,0 +1,202 @@
+"""The `specpoly` command line: generate, solve, verify, bench and demo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from . import runtime
+from .chain import Chain, ChainError
+from .derivation import UnsupportedChain
+from .generate import DEFAULT_CHAINS, generate
+from .query import QueryError, load_queries
+from .solve import solve
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 2."""
+
+
+def _chains(text: str) -> list[Chain]:
+    try:
+        return [Chain.parse(c.strip()) for c in text.split(",") if c.strip()] or [Chain.parse("")]
+    except ChainError as error:
+        raise CliError(f"--chains: {error}") from None
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    """Writes the kernels of the requested chains."""
+    console = Console(stderr=True)
+    try:
+        reports = generate(_chains(args.chains), Path(args.out), console)
+    except UnsupportedChain as error:
+        raise CliError(str(error)) from None
+    table = Table(title=f"generated into {args.out}")
+    for column in ("chain", "seconds", "flops/tuple", "bytes"):
+        table.add_column(column, justify="right")
+    for r in reports:
+        table.add_row(r.chain, f"{r.seconds:.2f}", str(r.flops), str(r.bytes))
+    console.print(table)
+    return 0
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    """Reads one query (or a list) and prints the answer as JSON."""
+    source = "stdin" if args.file == "-" else args.file
+    try:
+        text = sys.stdin.read() if args.file == "-" else Path(args.file).read_text()
+    except OSError as error:
+        raise CliError(f"{source}: cannot read ({error.strerror})") from None
+    rt = runtime.load()
+    try:
+        queries, many = load_queries(text, source, rt.generated_chains())
+        answers = [solve(q) for q in queries]
+    except (QueryError, rt.QueryError) as error:
+        raise CliError(str(error)) from None
+    json.dump(answers if many else answers[0], sys.stdout, indent=2 if args.pretty else None)
+    sys.stdout.write("\n")
+    return 0
+
+
+def cmd_verify(args: argparse.Namespace) -> int:
+    """Checks kernels against exact SymPy evaluation and prints a table."""
+    from .verify import THRESHOLDS, verify_chain
+
+    console = Console()
+    chains = _chains(args.chain)
+    available = runtime.load().generated_chains()
+    table = Table(title="generated kernels vs exact SymPy (max relative coefficient error)")
+    for column in (
+        "chain",
+        "precision",
+        "samples",
+        "a",
+        "b",
+        "bezout",
+        "det",
+        "roots",
+        "recall",
+        "precision ",
+        "pass",
+    ):
+        table.add_column(column, justify="right")
+    ok = True
+    for chain in chains:
+        if str(chain) not in available:
+            raise CliError(f"--chain: '{chain}' has no generated kernel")
+        for precision in args.precision.split(","):
+            if precision not in THRESHOLDS:
+                raise CliError(f"--precision: unknown precision {precision!r}")
+            r = verify_chain(chain, args.samples, precision, args.seed)
+            ok &= r.passed()
+            table.add_row(
+                str(chain),
+                precision,
+                str(r.samples),
+                *(f"{r.errors[k]:.1e}" for k in ("a", "b", "bezout", "det")),
+                str(r.exact_roots),
+                f"{r.recall:.4f}",
+                f"{r.root_precision:.4f}",
+                "yes" if r.passed() else "NO",
+            )
+            for problem in r.degree_mismatches[:5]:
+                console.print(f"[red]degree mismatch[/red] {chain}: {problem}")
+    console.print(table)
+    return 0 if ok else 1
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Times the solver per phase on one thread."""
+    from .bench import bench_chain
+
+    results = []
+    for chain in _chains(args.chain):
+        for precision in args.precision.split(","):
+            results.append(
+                bench_chain(chain, precision, args.tuples, args.repeats, args.sympy_tuples)
+            )
+    if args.json:
+        json.dump(results if len(results) > 1 else results[0], sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return 0
+    from .bench import bench_rows, markdown_report
+
+    header, rows = bench_rows(results)
+    console = Console()
+    console.print(f"machine: {results[0]['machine']}")
+    table = Table(title="median µs per tuple, one thread")
+    for column in header:
+        table.add_column(column, justify="right")
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+    if args.markdown:
+        Path(args.markdown).write_text(markdown_report(results, " ".join(sys.argv[1:])))
+        console.print(f"wrote {args.markdown}")
+    return 0
+
+
+def cmd_demo(_: argparse.Namespace) -> int:
+    """Solves the built-in example queries and prints their paths."""
+    from .demo import run_demo
+
+    run_demo(Console())
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    p = argparse.ArgumentParser(prog="specpoly", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate", help="derive chains and write C++ kernels")
+    g.add_argument("--chains", default=",".join(DEFAULT_CHAINS))
+    g.add_argument("--out", default=str(REPO / "generated"))
+    g.set_defaults(func=cmd_generate)
+
+    s = sub.add_parser("solve", help="solve a JSON query file (or - for stdin)")
+    s.add_argument("file")
+    s.add_argument("--pretty", action="store_true")
+    s.set_defaults(func=cmd_solve)
+
+    v = sub.add_parser("verify", help="check kernels against exact SymPy evaluation")
+    v.add_argument("--chain", default=",".join(DEFAULT_CHAINS))
+    v.add_argument("--samples", type=int, default=20)
+    v.add_argument("--precision", default="double,float")
+    v.add_argument("--seed", type=int, default=7)
+    v.set_defaults(func=cmd_verify)
+
+    b = sub.add_parser("bench", help="median µs per tuple by phase")
+    b.add_argument("--chain", default=",".join(DEFAULT_CHAINS))
+    b.add_argument("--precision", default="double")
+    b.add_argument("--tuples", type=int, default=4000)
+    b.add_argument("--repeats", type=int, default=7)
+    b.add_argument("--sympy-tuples", type=int, default=3)
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--markdown", help="also write the table to this markdown file")
+    b.set_defaults(func=cmd_bench)
+
+    d = sub.add_parser("demo", help="solve the built-in example queries")
+    d.set_defaults(func=cmd_demo)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; user errors become one line on stderr and exit status 2."""
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (CliError, runtime.RuntimeMissing) as error:
+        print(f"specpoly: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

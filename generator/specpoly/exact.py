@@ -1,0 +1,87 @@
+"""Exact SymPy evaluation of a chain's derivation: the ground truth the kernels are checked against.
+
+The derivation's formulas run over SymPy expressions with rational inputs; the Bézout matrix
+comes from the Cayley quotient (a(u)b(w) - a(w)b(u)) / (u - w), not from the Chionh-Zhang-Goldman
+recurrence the generator uses, and the determinant from exact interpolation of rational
+determinants, not from the Laplace expansion, so each stage is checked by an independent route.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import sympy
+
+from .chain import Chain
+from .derivation import derive
+
+U, V, W = sympy.symbols("u v w")
+
+
+class SympyRing:
+    """The derivation's ring over exact SymPy expressions in u, v."""
+
+    u = U
+    v = V
+
+    def __init__(self, values: dict[str, Fraction]) -> None:
+        self.values = values
+
+    def input(self, name: str) -> sympy.Rational:
+        """The rational value of an input."""
+        x = self.values[name]
+        return sympy.Rational(x.numerator, x.denominator)
+
+
+@dataclass
+class ExactSystem:
+    """Exact polynomials, Bézout matrix and determinant of one input point."""
+
+    a: sympy.Poly
+    b: sympy.Poly
+    bezout: sympy.Matrix
+    det: sympy.Poly
+
+
+def exact_system(chain: Chain, values: dict[str, Fraction]) -> ExactSystem:
+    """Evaluates the derivation exactly at rational inputs.
+
+    Args:
+        chain: The chain.
+        values: Rational value of every input name.
+
+    Returns:
+        a, b as polynomials in (u, v); R(v) and det R(v) by independent constructions.
+    """
+    system = derive(chain, SympyRing(values))
+    a = sympy.Poly(sympy.expand(system.a), U, V, domain="QQ")
+    b = sympy.Poly(sympy.expand(system.b), U, V, domain="QQ")
+    n = max(a.degree(U), b.degree(U))
+    aw = a.as_expr().subs(U, W)
+    bw = b.as_expr().subs(U, W)
+    numerator = sympy.Poly(a.as_expr() * bw - aw * b.as_expr(), U, W, V, domain="QQ")
+    quotient, remainder = sympy.div(numerator, sympy.Poly(U - W, U, W, V, domain="QQ"))
+    assert remainder.is_zero, "Cayley numerator must be divisible by u - w"
+    # The CZG recurrence yields the negated Cayley matrix; match its sign convention.
+    entries = [[sympy.S.Zero] * n for _ in range(n)]
+    for (i, j, k), c in quotient.terms():
+        entries[i][j] += -c * V**k
+    bezout = sympy.Matrix(entries)
+    degree = sum(max(sympy.degree(e, V) for e in bezout.row(i)) for i in range(n))
+    points = [sympy.Rational(k, max(degree, 1)) for k in range(degree + 1)]
+    samples = [bezout.subs(V, p).det(method="bareiss") for p in points]
+    det = sympy.Poly(sympy.interpolate(list(zip(points, samples)), V), V, domain="QQ")
+    return ExactSystem(a, b, bezout, det)
+
+
+def exact_roots(det: sympy.Poly, lo: Fraction, hi: Fraction, eps: Fraction) -> list[Fraction]:
+    """Real roots of det in [lo, hi] by exact isolation, refined to width eps."""
+    if det.is_zero:
+        return []
+    roots = []
+    for (left, right), _ in det.intervals(eps=sympy.Rational(eps.numerator, eps.denominator)):
+        mid = (Fraction(int(left.p), int(left.q)) + Fraction(int(right.p), int(right.q))) / 2
+        if lo <= mid <= hi:
+            roots.append(mid)
+    return roots

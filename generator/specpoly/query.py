@@ -1,0 +1,170 @@
+"""Parsing and validation of `specpoly solve` queries.
+
+Every problem is reported as one :class:`QueryError` whose message names the offending field, so
+the CLI can print one line and exit non-zero instead of crashing or answering nothing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .chain import Chain, ChainError
+
+SOLVERS = ("auto", "expand")
+PRECISIONS = ("double", "float")
+FIELDS = {"chain", "start", "end", "triangles", "eta", "solver", "precision", "newton_steps"}
+
+
+class QueryError(ValueError):
+    """A query that cannot be solved, with a message naming the field."""
+
+
+@dataclass
+class Query:
+    """A validated query."""
+
+    chain: str
+    start: np.ndarray
+    end: np.ndarray
+    triangles: np.ndarray  # (k, 2, 3, 3): [positions | normals][corner][xyz]
+    eta: np.ndarray
+    solver: str = "auto"
+    precision: str = "double"
+    newton_steps: int = -1
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise QueryError(f"{where}: expected a number, got {json.dumps(value)[:40]}")
+    if not math.isfinite(value):
+        raise QueryError(f"{where}: must be finite, got {value}")
+    return float(value)
+
+
+def _vector(value: Any, where: str) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != 3:
+        raise QueryError(f"{where}: expected a list of 3 numbers")
+    return np.array([_number(x, f"{where}[{i}]") for i, x in enumerate(value)])
+
+
+def _triangle(value: Any, where: str) -> np.ndarray:
+    if not isinstance(value, dict):
+        raise QueryError(f"{where}: expected an object with 'p' and 'n'")
+    for key in value:
+        if key not in ("p", "n"):
+            raise QueryError(f"{where}: unknown field '{key}'")
+    rows = []
+    for key in ("p", "n"):
+        if key not in value:
+            raise QueryError(f"{where}.{key}: missing")
+        corners = value[key]
+        if not isinstance(corners, list) or len(corners) != 3:
+            raise QueryError(f"{where}.{key}: expected 3 vectors of 3 numbers")
+        rows.append(np.stack([_vector(c, f"{where}.{key}[{i}]") for i, c in enumerate(corners)]))
+    p, n = rows
+    edges = [p[1] - p[0], p[2] - p[0], p[2] - p[1]]
+    longest = max(float(np.dot(e, e)) for e in edges)
+    area2 = float(np.linalg.norm(np.cross(edges[0], edges[1])))
+    if longest == 0 or area2 <= 1e-12 * longest:
+        raise QueryError(f"{where}.p: zero-area (degenerate) triangle")
+    for i in range(3):
+        if not np.any(n[i]):
+            raise QueryError(f"{where}.n[{i}]: zero normal")
+    return np.stack([p, n])
+
+
+def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
+    """Validates one query object.
+
+    Args:
+        data: The decoded JSON object.
+        available: Chains that have generated kernels.
+        where: Prefix for error messages (e.g. ``query[3]``).
+
+    Returns:
+        The validated query.
+
+    Raises:
+        QueryError: naming the first offending field.
+    """
+    if not isinstance(data, dict):
+        raise QueryError(f"{where}: expected a JSON object")
+    for key in data:
+        if key not in FIELDS:
+            raise QueryError(f"{where}.{key}: unknown field")
+    if "chain" not in data:
+        raise QueryError(f"{where}.chain: missing")
+    try:
+        chain = Chain.parse(data["chain"])
+    except ChainError as error:
+        raise QueryError(f"{where}.{error}") from None
+    if str(chain) not in available:
+        raise QueryError(
+            f"{where}.chain: '{chain}' has no generated kernel; "
+            f"generate it with: specpoly generate --chains {chain}"
+        )
+    for key in ("start", "end", "triangles"):
+        if key not in data:
+            raise QueryError(f"{where}.{key}: missing")
+    start = _vector(data["start"], f"{where}.start")
+    end = _vector(data["end"], f"{where}.end")
+    if np.array_equal(start, end):
+        raise QueryError(f"{where}.end: equals start")
+    triangles = data["triangles"]
+    if not isinstance(triangles, list):
+        raise QueryError(f"{where}.triangles: expected a list")
+    if len(triangles) != len(chain):
+        raise QueryError(
+            f"{where}.triangles: chain {chain} needs {len(chain)} triangle(s), got {len(triangles)}"
+        )
+    tris = np.stack([_triangle(t, f"{where}.triangles[{i}]") for i, t in enumerate(triangles)])
+    needs_eta = "T" in str(chain)
+    if "eta" not in data:
+        if needs_eta:
+            raise QueryError(f"{where}.eta: missing (one index ratio per chain letter)")
+        eta_values = [1.0] * len(chain)
+    else:
+        eta_values = data["eta"]
+        if not isinstance(eta_values, list) or len(eta_values) != len(chain):
+            raise QueryError(f"{where}.eta: expected a list of {len(chain)} number(s)")
+        eta_values = [_number(x, f"{where}.eta[{i}]") for i, x in enumerate(eta_values)]
+        for i, x in enumerate(eta_values):
+            if x <= 0:
+                raise QueryError(f"{where}.eta[{i}]: must be > 0, got {x}")
+    solver = data.get("solver", "auto")
+    if solver not in SOLVERS:
+        raise QueryError(f"{where}.solver: unknown solver {solver!r} (expected one of {SOLVERS})")
+    precision = data.get("precision", "double")
+    if precision not in PRECISIONS:
+        raise QueryError(
+            f"{where}.precision: unknown precision {precision!r} (expected float or double)"
+        )
+    steps = data.get("newton_steps", -1)
+    if isinstance(steps, bool) or not isinstance(steps, int) or not -1 <= steps <= 50:
+        raise QueryError(f"{where}.newton_steps: expected an integer in [0, 50]")
+    return Query(str(chain), start, end, tris, np.array(eta_values), solver, precision, steps)
+
+
+def load_queries(text: str, source: str, available: list[str]) -> tuple[list[Query], bool]:
+    """Decodes a query file: one object, or a non-empty list of objects.
+
+    Returns:
+        The queries and whether the input was a list.
+    """
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise QueryError(
+            f"{source}: malformed JSON at line {error.lineno} column {error.colno}: {error.msg}"
+        ) from None
+    if isinstance(data, list):
+        if not data:
+            raise QueryError(f"{source}: empty list of queries")
+        return [parse_query(q, available, f"query[{i}]") for i, q in enumerate(data)], True
+    return [parse_query(data, available)], False

@@ -1,0 +1,51 @@
+"""Solving validated queries through the C++ runtime and shaping the JSON answer."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from . import runtime
+from .query import Query
+
+
+def resolve_solver(query: Query) -> str:
+    """The solver `auto` stands for: the expanded determinant for single-vertex chains."""
+    return "expand" if query.solver == "auto" else query.solver
+
+
+def solve(query: Query) -> dict[str, Any]:
+    """Every admissible path of one query.
+
+    Returns:
+        The answer object of the `specpoly solve` contract.
+    """
+    rt = runtime.load()
+    begin = time.perf_counter()
+    (result,) = rt.solve_batch(
+        query.chain,
+        query.start[None],
+        query.end[None],
+        query.triangles[None],
+        query.eta[None],
+        precision=query.precision,
+        newton_steps=query.newton_steps,
+    )
+    seconds = time.perf_counter() - begin
+    stats = dict(result["stats"])
+    stats.update(
+        solver=resolve_solver(query),
+        precision=query.precision,
+        paths=len(result["paths"]),
+        seconds=seconds,
+    )
+    paths = [
+        {
+            "vertices": [
+                {"position": list(v["position"]), "uv": list(v["uv"])} for v in p["vertices"]
+            ],
+            "residual": p["residual"],
+        }
+        for p in result["paths"]
+    ]
+    return {"chain": query.chain, "paths": paths, "stats": stats}

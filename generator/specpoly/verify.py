@@ -1,0 +1,195 @@
+"""`specpoly verify`: generated kernels, through the runtime, against exact SymPy evaluation.
+
+For random planted geometry rounded to dyadic rationals (exact in float and double alike), it
+compares the coefficients of a and b, the Bézout entries and the determinant coefficients with
+the exact values, the system degrees with the generated ones, and the runtime's roots of det R(v)
+on [0, 1] with exact real-root isolation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from . import layout, runtime
+from .chain import Chain
+from .exact import U, V, exact_roots, exact_system
+from .forward import plant_many
+
+# Pass criteria per precision. Coefficient errors are relative to the largest exact coefficient;
+# the determinant is a cancelling sum of minor products, so its bound is wider. A runtime root
+# matches an exact root r within base + 10 * e * cond(r), where e is that sample's measured
+# determinant error and cond(r) = max|c| * sum |r|^i / |p'(r)|: the first-order forward error
+# of a root under coefficient perturbations of size e * max|c|.
+THRESHOLDS = {
+    "double": {
+        "a": 1e-13,
+        "b": 1e-13,
+        "bezout": 1e-13,
+        "det": 1e-9,
+        "root_base": 1e-9,
+        "recall": 1.0,
+        "precision": 1.0,
+    },
+    "float": {
+        "a": 1e-5,
+        "b": 1e-5,
+        "bezout": 1e-5,
+        "det": 1e-1,
+        "root_base": 1e-5,
+        "recall": 0.9,
+        "precision": 0.9,
+    },
+}
+DYADIC = 2**10
+
+
+@dataclass
+class VerifyReport:
+    """Errors and root statistics of one chain in one precision."""
+
+    chain: str
+    precision: str
+    samples: int
+    errors: dict[str, float] = field(default_factory=dict)
+    exact_roots: int = 0
+    found_roots: int = 0
+    matched_exact: int = 0
+    matched_found: int = 0
+    degree_mismatches: list[str] = field(default_factory=list)
+
+    @property
+    def recall(self) -> float:
+        """Exact roots the runtime found."""
+        return self.matched_exact / self.exact_roots if self.exact_roots else 1.0
+
+    @property
+    def root_precision(self) -> float:
+        """Runtime roots that are exact roots."""
+        return self.matched_found / self.found_roots if self.found_roots else 1.0
+
+    def passed(self) -> bool:
+        """True when every figure meets the precision's threshold."""
+        limits = THRESHOLDS[self.precision]
+        return (
+            not self.degree_mismatches
+            and all(e <= limits[name] for name, e in self.errors.items())
+            and self.recall >= limits["recall"]
+            and self.root_precision >= limits["precision"]
+        )
+
+
+def _dyadic(x: float) -> Fraction:
+    return Fraction(round(x * DYADIC), DYADIC)
+
+
+def sample_inputs(chain: Chain, seed: int, count: int) -> list[dict[str, Fraction]]:
+    """Kernel inputs from planted single-vertex cases, rounded to dyadic rationals."""
+    inputs = []
+    for case in plant_many(seed, str(chain), count):
+        p, n = case.triangles[0]
+        g = np.cross(p[1] - p[0], p[2] - p[0])
+        ratio = case.eta[0] if np.dot(g, case.start - p[0]) >= 0 else 1.0 / case.eta[0]
+        axis = np.cross(n.sum(axis=0), case.end - case.start)
+        axis /= np.linalg.norm(axis)
+        values = list(case.start) + list(case.end) + list(p.ravel()) + list(n.ravel())
+        values += [ratio] + list(axis)
+        names = layout.input_names(len(chain))
+        inputs.append({name: _dyadic(x) for name, x in zip(names, values)})
+    return inputs
+
+
+def _relative(generated: np.ndarray, exact: np.ndarray) -> float:
+    scale = float(np.max(np.abs(exact))) if exact.size else 0.0
+    if scale == 0:
+        return float(np.max(np.abs(generated))) if generated.size else 0.0
+    return float(np.max(np.abs(generated - exact)) / scale)
+
+
+def _condition(c: np.ndarray, r: float) -> float:
+    """max|c| sum |r|^i / |p'(r)|: how far a root moves per unit relative coefficient error."""
+    powers = np.abs(r) ** np.arange(len(c))
+    slope = abs(float(np.sum(np.arange(1, len(c)) * c[1:] * r ** np.arange(len(c) - 1))))
+    size = float(np.max(np.abs(c))) * float(np.sum(powers))
+    return size / slope if slope > 0 else float("inf")
+
+
+def verify_chain(chain: Chain, samples: int, precision: str, seed: int = 7) -> VerifyReport:
+    """Checks one chain's kernels and root finding in one precision.
+
+    Args:
+        chain: The chain (must have generated kernels).
+        samples: Number of random input points.
+        precision: "double" or "float".
+        seed: Seed of the planted geometry.
+
+    Returns:
+        The report.
+    """
+    rt = runtime.load()
+    info = rt.chain_info(str(chain))
+    names = layout.input_names(len(chain))
+    points = sample_inputs(chain, seed, samples)
+    rows = np.array([[float(p[n]) for n in names] for p in points])
+    out = rt.evaluate_kernels(str(chain), rows, precision)
+    limits = THRESHOLDS[precision]
+    report = VerifyReport(str(chain), precision, samples)
+    size, entry = info["size"], info["entry_degree"]
+    errors: dict[str, list[float]] = {"a": [], "b": [], "bezout": [], "det": []}
+    base = limits["root_base"]
+    for k, values in enumerate(points):
+        exact = exact_system(chain, values)
+        degrees = {
+            "a": exact.a.total_degree(),
+            "b": exact.b.total_degree(),
+            "a_u": exact.a.degree(U),
+            "b_u": exact.b.degree(U),
+        }
+        generated = {
+            "a": max(i + j for i, j in info["a_terms"]),
+            "b": max(i + j for i, j in info["b_terms"]),
+            "a_u": max(i for i, _ in info["a_terms"]),
+            "b_u": max(i for i, _ in info["b_terms"]),
+        }
+        for key, value in degrees.items():
+            if value != generated[key]:
+                report.degree_mismatches.append(f"sample {k}: {key} {generated[key]} != {value}")
+        for name, poly, terms in (("a", exact.a, info["a_terms"]), ("b", exact.b, info["b_terms"])):
+            truth = np.array([float(poly.coeff_monomial(U**i * V**j)) for i, j in terms])
+            errors[name].append(_relative(out[name][k], truth))
+            if len(terms) != len(poly.terms()):
+                report.degree_mismatches.append(f"sample {k}: {name} has terms not generated")
+        truth_r = np.zeros(size * size * (entry + 1))
+        for i in range(size):
+            for j in range(size):
+                for (d,), c in exact.bezout[i, j].as_poly(V).terms() if exact.bezout[i, j] else []:
+                    truth_r[(i * size + j) * (entry + 1) + d] = float(c)
+        errors["bezout"].append(_relative(out["r"][k], truth_r))
+        truth_det = np.zeros(max(len(out["det"][k]), exact.det.degree() + 1))
+        for (d,), c in exact.det.terms():
+            truth_det[d] = float(c)
+        gen_det = np.zeros_like(truth_det)
+        gen_det[: len(out["det"][k])] = out["det"][k]
+        errors["det"].append(_relative(gen_det, truth_det))
+        # Roots within the tolerance of an end of [0, 1] may legitimately fall either side.
+        nearby = [
+            float(r) for r in exact_roots(exact.det, Fraction(-1), Fraction(2), Fraction(1, 10**14))
+        ]
+        tolerance = {r: base + 10 * errors["det"][-1] * _condition(truth_det, r) for r in nearby}
+        # Roots within their tolerance of an end of [0, 1] may legitimately fall either side.
+        exact_in = [r for r in nearby if tolerance[r] < r < 1 - tolerance[r]]
+        found = rt.find_roots(list(out["det"][k]), 0.0, 1.0, precision)
+        report.exact_roots += len(exact_in)
+        report.matched_exact += sum(
+            any(abs(r - f) <= tolerance[r] for f in found) for r in exact_in
+        )
+        for f in found:
+            near_end = any(abs(r - f) <= tolerance[r] and not (0 < r < 1) for r in nearby)
+            if near_end:
+                continue
+            report.found_roots += 1
+            report.matched_found += any(abs(r - f) <= tolerance[r] for r in nearby)
+    report.errors = {name: max(values) for name, values in errors.items()}
+    return report

@@ -1,0 +1,28 @@
+"""Shared fixtures: the repository root and the built runtime."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SPECPOLY = REPO / ".venv" / "bin" / "specpoly"
+
+
+@pytest.fixture(scope="session")
+def rt():
+    """The compiled runtime module (built by `make build`)."""
+    from specpoly import runtime
+
+    return runtime.load()
+
+
+def run_cli(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess:
+    """Runs the installed `specpoly` command."""
+    command = [str(SPECPOLY)] if SPECPOLY.exists() else [sys.executable, "-m", "specpoly"]
+    return subprocess.run(
+        command + list(args), input=stdin, capture_output=True, text=True, timeout=600
+    )
