@@ -20,6 +20,11 @@ from .solve import solve
 REPO = Path(__file__).resolve().parents[2]
 
 
+def _console() -> Console:
+    """Terminal output; wide enough for the tables when piped into a file or a test."""
+    return Console(width=None if sys.stdout.isatty() else 160)
+
+
 class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
 
@@ -69,7 +74,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
     """Checks kernels against exact SymPy evaluation and prints a table."""
     from .verify import THRESHOLDS, verify_chain
 
-    console = Console()
+    console = _console()
     chains = _chains(args.chain)
     available = runtime.load().generated_chains()
     table = Table(title="generated kernels vs exact SymPy (max relative coefficient error)")
@@ -129,7 +134,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import bench_rows, markdown_report
 
     header, rows = bench_rows(results)
-    console = Console()
+    console = _console()
     console.print(f"machine: {results[0]['machine']}")
     table = Table(title="median µs per tuple, one thread")
     for column in header:
@@ -147,7 +152,7 @@ def cmd_demo(_: argparse.Namespace) -> int:
     """Solves the built-in example queries and prints their paths."""
     from .demo import run_demo
 
-    run_demo(Console())
+    run_demo(_console())
     return 0
 
 

@@ -126,33 +126,43 @@ struct RootSink {
   }
 };
 
-// Tolerances of one level. Only the final level uses touch and merge; on the levels below, a
-// near-double root of a derivative just yields two close critical points, which is harmless.
+// Tolerances of one level. Only the final level uses touch; on the levels below, a near-double
+// root of a derivative just yields two close critical points, which is harmless.
 template <typename Scalar>
 struct Tolerances {
-  Scalar rtol;   // accuracy of the roots reported by this level
-  Scalar ctol;   // accuracy of extrema that only delimit pieces
-  Scalar xtol;   // merge distance
-  Scalar touch;  // |p(x*)| <= touch * scale at an extremum without sign change: tangential root
-  Scalar merge;  // |p(x*)| <= merge * scale: adjacent sign changes are rounding noise
+  Scalar rtol;        // accuracy of the roots reported by this level
+  Scalar ctol;        // accuracy of extrema that only delimit pieces
+  Scalar xtol;        // roots closer than this are reported once
+  Scalar touch;       // |p(x*)| <= touch * scale(x*): the extremum x* is in the tangency band
+  Scalar merge_dist;  // sign changes this close to an extremum in the band are reported as it
 };
 
-// An extremum value decides how the pieces next to it are treated. Flushing it to exactly zero
-// makes the caller report the extremum itself and skip both neighboring pieces: right for a
-// tangential root without a sign change, and for one whose sign changes are below the rounding
-// noise, which would otherwise be reported twice at noise-determined positions.
+// Reports what lies around an extremum xc of p (value fc) between a and b, given the roots rl in
+// (a, xc) and rr in (xc, b) where the signs prove them (has_l, has_r). An extremum in the
+// tangency band with no sign change next to it is a tangential root. One with sign changes that
+// all lie within merge_dist is a double root split by rounding noise (a double root is only
+// defined to about sqrt(eps)), which would otherwise be reported twice at noise-determined
+// places.
 template <typename Scalar>
-inline Scalar classify_extremum(const Scalar* c, int degree, Scalar x, Scalar fx, Scalar f_left,
-                                Scalar f_right, const Tolerances<Scalar>& tol) {
-  using std::abs;
-  if (!(tol.touch > Scalar(0))) return fx;
-  const Scalar afx = abs(fx);
-  const Scalar scale = eval_abs_poly(c, degree, abs(x));
-  if (afx <= tol.merge * scale) return Scalar(0);
-  if (afx <= tol.touch * scale && !opposite(f_left, fx) && !opposite(fx, f_right)) {
-    return Scalar(0);
+inline void report_extremum(Scalar xc, bool in_band, bool has_l, Scalar rl, bool has_r, Scalar rr,
+                            Scalar merge_dist, RootSink<Scalar>& sink) {
+  if (in_band && (!has_l || xc - rl <= merge_dist) && (!has_r || rr - xc <= merge_dist)) {
+    sink.push(xc);
+    return;
   }
-  return fx;
+  if (has_l) sink.push(rl);
+  if (has_r) sink.push(rr);
+}
+
+// Whether the extremum value fx at x is in the tangency band; `bound` >= touch * scale anywhere
+// on the interval lets the common case skip the extra Horner pass.
+template <typename Scalar>
+inline bool in_touch_band(const Scalar* c, int degree, Scalar x, Scalar fx, Scalar touch,
+                          Scalar bound) {
+  using std::abs;
+  if (fx == Scalar(0)) return true;
+  const Scalar afx = abs(fx);
+  return afx <= bound && afx <= touch * eval_abs_poly(c, degree, abs(x));
 }
 
 // Root of p (degree N, derivatives dc and d2c) in (a, b) given f(a), f(b) of strictly opposite
@@ -206,16 +216,30 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
   return x;
 }
 
-// Start for a root of p in (a, b) where p is convex or concave, from the end whose tangent
-// undershoots the root (Fourier's condition f f'' > 0): that tangent's zero lies between the end
-// and the root, so the first step cannot overshoot.
+// Start for the root of p in (a, b), a piece on which p is convex or concave and changes sign,
+// from the values and slopes at both ends, which the caller already has: the root of their cubic
+// Hermite interpolant, which is usually accurate to a few digits. Two Newton steps on that cubic
+// begin at the tangent zero of the end with f f'' > 0 (Fourier's condition), which lies between
+// that end and the root, so they move monotonically toward it; they cost far less than one
+// evaluation of p at high degree.
 template <typename Scalar>
-inline Scalar fourier_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Scalar ga, Scalar gb,
+inline Scalar hermite_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Scalar ga, Scalar gb,
                             bool convex) {
+  const Scalar h = b - a;
   const bool from_b = (fb > Scalar(0)) == convex;
-  const Scalar x = from_b ? b - fb / gb : a - fa / ga;
-  if (x > a && x < b) return x;
-  return a + (b - a) * (fa / (fa - fb));
+  Scalar t = from_b ? Scalar(1) - fb / (h * gb) : -fa / (h * ga);
+  if (!(t > Scalar(0) && t < Scalar(1))) t = fa / (fa - fb);
+  const Scalar c1 = h * ga;
+  const Scalar c2 = Scalar(3) * (fb - fa) - h * (Scalar(2) * ga + gb);
+  const Scalar c3 = Scalar(2) * (fa - fb) + h * (ga + gb);
+  for (int i = 0; i < 0; ++i) {
+    const Scalar v = ((c3 * t + c2) * t + c1) * t + fa;
+    const Scalar dv = (Scalar(3) * c3 * t + Scalar(2) * c2) * t + c1;
+    const Scalar tn = t - v / dv;
+    if (!(tn > Scalar(0) && tn < Scalar(1))) break;
+    t = tn;
+  }
+  return a + h * t;
 }
 
 // Start for the root of p' in (a, b) where p' is monotonic and flat at ends that are roots of
@@ -238,7 +262,15 @@ inline Scalar flat_start(Scalar a, Scalar b, Scalar ga, Scalar gb, bool flat_a, 
 }
 
 // Closed-form roots of q0 + q1 x + q2 x^2 (q2 != 0) in [lo, hi], with the extremum rules of
-// classify_extremum at the vertex.
+// report_extremum at the vertex.
+// sum |q_i| max(|lo|, |hi|)^i.
+template <typename Scalar>
+inline Scalar big_bound(const Scalar* q, Scalar lo, Scalar hi) {
+  using std::abs;
+  const Scalar r = abs(lo) > abs(hi) ? abs(lo) : abs(hi);
+  return eval_abs_poly(q, 2, r);
+}
+
 template <typename Scalar>
 inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Tolerances<Scalar>& tol,
                            Scalar* out) {
@@ -265,10 +297,10 @@ inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Toleranc
   auto clamp = [](Scalar x, Scalar l, Scalar h) { return x < l ? l : (x > h ? h : x); };
   if (flo == Scalar(0)) sink.push(lo);
   if (xv > lo && xv < hi) {
-    const Scalar fv = classify_extremum(q, 2, xv, eval_poly(q, 2, xv), flo, fhi, tol);
-    if (opposite(flo, fv)) sink.push(clamp(r0, lo, xv));
-    if (fv == Scalar(0)) sink.push(xv);
-    if (opposite(fv, fhi)) sink.push(clamp(r1, xv, hi));
+    const Scalar fv = eval_poly(q, 2, xv);
+    const bool in_band = in_touch_band(q, 2, xv, fv, tol.touch, tol.touch * big_bound(q, lo, hi));
+    report_extremum(xv, in_band, opposite(flo, fv), clamp(r0, lo, xv), opposite(fv, fhi),
+                    clamp(r1, xv, hi), tol.merge_dist, sink);
   } else if (opposite(flo, fhi)) {
     // Monotonic on [lo, hi]: the vertex is outside, so is one of the two roots.
     sink.push(clamp(xv <= lo ? r1 : r0, lo, hi));
@@ -288,7 +320,6 @@ struct LevelArgs {
   Scalar lo, hi;
   Tolerances<Scalar> tol;
   Scalar touch_bound;  // >= touch * sum |c_i| |x|^i anywhere on [lo, hi]
-  Scalar merge_bound;  // same for merge
   Scalar* out;         // room for N roots
 };
 
@@ -302,7 +333,7 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
   if (!opposite(ga, gb)) {
     // p' keeps its sign: p is monotonic, with a root exactly when the ends disagree in sign.
     if (opposite(fa, fb)) {
-      const Scalar x0 = fourier_start(a, b, fa, fb, ga, gb, gb > ga);
+      const Scalar x0 = hermite_start(a, b, fa, fb, ga, gb, gb > ga);
       sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, b, fa, x0, rtol));
     }
     return;
@@ -322,11 +353,11 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
     // The minimum is below both ends: no root, and a tangential root only if both are tiny.
     need_extremum = -sfa <= g.touch_bound && -sfb <= g.touch_bound;
   } else if (sfa != Scalar(0) && sfb != Scalar(0)) {
-    // Exactly one root, on the side of the positive end. The extremum only matters if it may be
-    // so close to zero that the root has to be merged into it.
-    need_extremum = (sfa < Scalar(0) ? -sfa : -sfb) <= g.merge_bound;
+    // Exactly one root, on the side of the positive end. The extremum, further from zero than
+    // the negative end, only matters if it may be in the tangency band.
+    need_extremum = (sfa < Scalar(0) ? -sfa : -sfb) <= g.touch_bound;
     if (!need_extremum) {
-      const Scalar x0 = fourier_start(a, b, fa, fb, ga, gb, convex);
+      const Scalar x0 = hermite_start(a, b, fa, fb, ga, gb, convex);
       sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, b, fa, x0, rtol));
       return;
     }
@@ -337,18 +368,27 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
 
   const Scalar x0 = flat_start(a, b, ga, gb, flat_a, flat_b);
   const Scalar xc = bracketed_root<N - 1>(g.dc, g.d2c, g.d3c, a, b, ga, x0, g.tol.ctol);
-  const Scalar fc =
-      classify_extremum(g.c, N, xc, estrin<N>(g.c, Powers<N, Scalar>(xc).pw), fa, fb, g.tol);
+  const Scalar fc = estrin<N>(g.c, Powers<N, Scalar>(xc).pw);
+  const bool in_band =
+      g.tol.touch > Scalar(0) && in_touch_band(g.c, N, xc, fc, g.tol.touch, g.touch_bound);
+  if (fc == Scalar(0) || (in_band && !opposite(fa, fc) && !opposite(fc, fb))) {
+    sink.push(xc);
+    return;
+  }
   // Both halves are monotonic, with p' = 0 at xc, so the outer end is the Fourier end.
-  if (opposite(fa, fc)) {
-    const Scalar s0 = fourier_start(a, xc, fa, fc, ga, Scalar(0), convex);
-    sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, xc, fa, s0, rtol));
+  const bool has_l = opposite(fa, fc);
+  const bool has_r = opposite(fc, fb);
+  Scalar rl = xc;
+  Scalar rr = xc;
+  if (has_l) {
+    const Scalar s0 = hermite_start(a, xc, fa, fc, ga, Scalar(0), convex);
+    rl = bracketed_root<N>(g.c, g.dc, g.d2c, a, xc, fa, s0, rtol);
   }
-  if (fc == Scalar(0)) sink.push(xc);
-  if (opposite(fc, fb)) {
-    const Scalar s1 = fourier_start(xc, b, fc, fb, Scalar(0), gb, convex);
-    sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, xc, b, fc, s1, rtol));
+  if (has_r) {
+    const Scalar s1 = hermite_start(xc, b, fc, fb, Scalar(0), gb, convex);
+    rr = bracketed_root<N>(g.c, g.dc, g.d2c, xc, b, fc, s1, rtol);
   }
+  report_extremum(xc, in_band, has_l, rl, has_r, rr, g.tol.merge_dist, sink);
 }
 
 // Roots of a degree-N (N >= 3) level in [lo, hi] from the roots of its second derivative.
@@ -399,9 +439,9 @@ struct LevelDispatch<2, Scalar> {
 //
 // Reported: every sign change of p; exact zeros of p at lo and hi; and local extrema x* in
 // [lo, hi] with |p(x*)| <= touch_tol * scale(x*), scale(x) = sum |c_i| |x|^i, that have no sign
-// change next to them (tangential roots). When |p(x*)| is below the rounding noise of the
-// evaluation itself, min(touch_tol, (2 degree + 1) eps) * scale(x*), the sign changes next to
-// x* cannot be told from a double root, and x* is reported once in their place.
+// change next to them (tangential roots). Where such an extremum does have sign changes next to
+// it and their roots lie within 4 sqrt(eps) max(1, |lo|, |hi|) of it, they are a double root
+// split by rounding noise, and x* is reported once in their place.
 // Roots closer than xtol are reported once. Leading coefficients below 8 eps max|c_i| are
 // dropped. Returns 0 for the zero polynomial, for non-finite coefficients, for NaN bounds, and
 // when the effective degree exceeds MaxDegree. Infinite bounds are clipped to the Cauchy root
@@ -459,15 +499,15 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   if (abs(hi) > rmax) rmax = abs(hi);
   if (!(xtol > Scalar(0))) xtol = Scalar(4) * eps * rmax;
   if (!(touch_tol >= Scalar(0))) touch_tol = Scalar(64) * eps;
-  Scalar merge_tol = Scalar(2 * n + 1) * eps;
-  if (merge_tol > touch_tol) merge_tol = touch_tol;
 
   // Extrema and inflection points only delimit pieces. An error delta in one changes p there by
   // about p'' delta^2 / 2, so delta ~ sqrt(eps) / 16 keeps that far below the rounding noise and
   // saves Newton steps on every level but the last.
   Scalar ctol = sqrt(eps) * rmax * Scalar(0.0625);
   if (ctol < xtol) ctol = xtol;
-  const detail::Tolerances<Scalar> final_tol{xtol, ctol, xtol, touch_tol, merge_tol};
+  // Rounding noise of size eps * scale splits a double root into two about sqrt(eps) apart.
+  const Scalar merge_dist = Scalar(4) * sqrt(eps) * rmax;
+  const detail::Tolerances<Scalar> final_tol{xtol, ctol, xtol, touch_tol, merge_dist};
   const detail::Tolerances<Scalar> inner_tol{ctol, ctol, xtol, Scalar(0), Scalar(0)};
 
   if (n == 1) {
@@ -522,7 +562,6 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
                                          hi,
                                          final_level ? final_tol : inner_tol,
                                          final_level ? touch_tol * bound : Scalar(0),
-                                         final_level ? merge_tol * bound : Scalar(0),
                                          out};
     m = detail::LevelDispatch<MaxDegree, Scalar>::run(n - k, args);
     Scalar* tmp = infl;
