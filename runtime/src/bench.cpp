@@ -15,24 +15,36 @@ double median(std::vector<double> x) {
   return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
-// Runs the first `depth` phases of every tuple; phase costs are differences of these prefixes,
-// which keeps clock reads out of the sub-microsecond phases themselves.
+// Tuples run in blocks small enough for their states to stay in cache; within a block each
+// phase runs over every tuple between two clock reads, so a clock read costs a fraction of a
+// nanosecond per tuple and phases are timed directly, not by difference.
+constexpr size_t kBlock = 32;
+constexpr int kPhases = 6;
+const char* const kNames[kPhases] = {"pack",        "coefficients", "bezout",
+                                     "determinant", "roots",        "validation"};
+
 template <typename Scalar>
-double run_prefix(const std::vector<Phases<Scalar>>& phases, TupleState<Scalar>& state, int depth,
-                  long& paths) {
-  const auto begin = std::chrono::steady_clock::now();
-  for (const auto& p : phases) {
-    p.pack(state);
-    if (depth > 1) p.coefficients(state);
-    if (depth > 2) p.bezout(state);
-    if (depth > 3) p.determinant(state);
-    if (depth > 4) p.roots(state);
-    if (depth > 5) p.validate(state);
-    paths += static_cast<long>(state.result.paths.size());
+void run_phase(const Phases<Scalar>& p, TupleState<Scalar>& s, int phase) {
+  switch (phase) {
+    case 0:
+      p.pack(s);
+      break;
+    case 1:
+      p.coefficients(s);
+      break;
+    case 2:
+      p.bezout(s);
+      break;
+    case 3:
+      p.determinant(s);
+      break;
+    case 4:
+      p.roots(s);
+      break;
+    default:
+      p.validate(s);
+      break;
   }
-  const auto end = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::micro>(end - begin).count() /
-         static_cast<double>(phases.size());
 }
 
 template <typename Scalar>
@@ -40,28 +52,33 @@ BenchResult bench_typed(const std::vector<Query>& queries, const Options& option
   std::vector<Phases<Scalar>> phases;
   phases.reserve(queries.size());
   for (const Query& q : queries) phases.emplace_back(q, options);
-  auto state = std::make_unique<TupleState<Scalar>>();
-  static const char* names[] = {"pack",        "coefficients", "bezout",
-                                "determinant", "roots",        "validation"};
-  constexpr int kPhases = 6;
-  std::vector<std::vector<double>> prefix(kPhases);
+  auto states = std::make_unique<TupleState<Scalar>[]>(kBlock);
+  std::vector<std::vector<double>> per_phase(kPhases);
   BenchResult result;
-  long warm = 0;
-  run_prefix(phases, *state, kPhases, warm);
-  for (int r = 0; r < repeats; ++r) {
-    for (int depth = 1; depth <= kPhases; ++depth) {
-      long paths = 0;
-      prefix[depth - 1].push_back(run_prefix(phases, *state, depth, paths));
-      if (depth == kPhases) result.paths = paths;
+  for (int r = 0; r <= repeats; ++r) {  // repeat 0 warms caches and is not counted
+    double seconds[kPhases] = {};
+    long paths = 0;
+    for (size_t begin = 0; begin < phases.size(); begin += kBlock) {
+      const size_t end = std::min(phases.size(), begin + kBlock);
+      for (int phase = 0; phase < kPhases; ++phase) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (size_t i = begin; i < end; ++i) run_phase(phases[i], states[i - begin], phase);
+        const auto t1 = std::chrono::steady_clock::now();
+        seconds[phase] += std::chrono::duration<double>(t1 - t0).count();
+      }
+      for (size_t i = begin; i < end; ++i) paths += long(states[i - begin].result.paths.size());
     }
+    if (r == 0) continue;
+    for (int phase = 0; phase < kPhases; ++phase)
+      per_phase[phase].push_back(seconds[phase] * 1e6 / double(phases.size()));
+    result.paths = paths;
   }
-  double previous = 0;
-  for (int d = 0; d < kPhases; ++d) {
-    const double m = median(prefix[d]);
-    result.phases.emplace_back(names[d], std::max(0.0, m - previous));
-    previous = m;
+  std::vector<double> totals(static_cast<size_t>(repeats), 0.0);
+  for (int phase = 0; phase < kPhases; ++phase) {
+    result.phases.emplace_back(kNames[phase], median(per_phase[phase]));
+    for (int r = 0; r < repeats; ++r) totals[r] += per_phase[phase][r];
   }
-  result.us_per_tuple = median(prefix[kPhases - 1]);
+  result.us_per_tuple = median(totals);
   result.tuples = static_cast<int>(queries.size());
   result.repeats = repeats;
   return result;

@@ -213,14 +213,17 @@ void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
 }
 
 template <typename Scalar>
-void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) const {
+void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const Bivariate<Scalar>& fa,
+                                   const Bivariate<Scalar>& fb, Scalar u, Scalar v) const {
   using std::abs;
-  const ChainKernels<Scalar>& k = *kernels_;
-  const Bivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
   Scalar a, au, av, sa, b, bu, bv, sb;
+  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+  const Scalar rounding = Scalar(16) * eps;
+  fa.evaluate(u, v, a, au, av, sa);
+  fb.evaluate(u, v, b, bu, bv, sb);
   for (int step = 0; step < newton_steps_; ++step) {
-    fa.evaluate(u, v, a, au, av, sa);
-    fb.evaluate(u, v, b, bu, bv, sb);
+    // At the rounding level of both constraints a step can only add noise.
+    if (abs(a) <= rounding * sa && abs(b) <= rounding * sb) break;
     const Scalar j = au * bv - av * bu;
     if (!(abs(j) > Scalar(0))) break;
     const Scalar du = (a * bv - b * av) / j, dv = (b * au - a * bu) / j;
@@ -228,12 +231,12 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) co
     if (!(abs(du) < Scalar(0.25)) || !(abs(dv) < Scalar(0.25))) break;
     u -= du;
     v -= dv;
+    fa.evaluate(u, v, a, au, av, sa);
+    fb.evaluate(u, v, b, bu, bv, sb);
   }
   // Both constraints must (nearly) vanish; validation then judges the physics.
   const Scalar tolerance = Scalar(candidate_tolerance<Scalar>());
-  const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
-  fa.evaluate(u, v, a, au, av, sa);
-  fb.evaluate(u, v, b, bu, bv, sb);
+  const Scalar noise = Scalar(64) * eps;
   if (!(abs(a) <= tolerance * (sa + noise)) || !(abs(b) <= tolerance * (sb + noise))) return;
   ++s.result.stats.candidates;
   const double ud = double(u), vd = double(v);
@@ -282,8 +285,9 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
       first = a_first ? cb : ca;
       d_first = a_first ? db : da;
     }
-    const int n = find_roots<Capacity::kSize>(first, d_first, -slack, Scalar(1) + slack, us);
-    for (int i = 0; i < n; ++i) add_candidate(s, us[i], v);
+    // Inside the triangle u <= 1 - v; the slack lets edge paths through.
+    const int n = find_roots<Capacity::kSize>(first, d_first, -slack, Scalar(1) - v + slack, us);
+    for (int i = 0; i < n; ++i) add_candidate(s, fa, fb, us[i], v);
   }
 }
 

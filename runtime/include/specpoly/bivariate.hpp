@@ -24,21 +24,35 @@ struct Bivariate {
 
   int degree_u() const { return du; }
 
-  // f, df/du, df/dv and sum |c u^i v^j| (the size rounding errors are relative to).
+  // f, df/du, df/dv and sum |c u^i v^j| (the size rounding errors are relative to). Terms are
+  // gathered into rows per power of u first, so the work per term is a few multiply-adds.
   void evaluate(Scalar u, Scalar v, Scalar& f, Scalar& fu, Scalar& fv, Scalar& scale) const {
     using std::abs;
-    Scalar pu[Capacity::kSize + 1], pv[Capacity::kVDegree + 1];
-    pu[0] = pv[0] = Scalar(1);
-    for (int i = 1; i <= du; ++i) pu[i] = pu[i - 1] * u;
-    for (int i = 1; i <= dv; ++i) pv[i] = pv[i - 1] * v;
-    f = fu = fv = scale = Scalar(0);
+    Scalar pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1];
+    Scalar row[Capacity::kSize + 1], row_v[Capacity::kSize + 1], row_abs[Capacity::kSize + 1];
+    pv[0] = Scalar(1);
+    dpv[0] = Scalar(0);
+    for (int j = 1; j <= dv; ++j) {
+      dpv[j] = Scalar(j) * pv[j - 1];
+      pv[j] = pv[j - 1] * v;
+    }
+    for (int i = 0; i <= du; ++i) row[i] = row_v[i] = row_abs[i] = Scalar(0);
     for (int k = 0; k < terms; ++k) {
       const int i = e[k][0], j = e[k][1];
-      const Scalar term = c[k] * pu[i] * pv[j];
-      f += term;
-      scale += abs(term);
-      if (i > 0) fu += Scalar(i) * c[k] * pu[i - 1] * pv[j];
-      if (j > 0) fv += Scalar(j) * c[k] * pu[i] * pv[j - 1];
+      row[i] += c[k] * pv[j];
+      row_v[i] += c[k] * dpv[j];
+      row_abs[i] += abs(c[k] * pv[j]);
+    }
+    const Scalar au = abs(u);
+    f = row[du];
+    fv = row_v[du];
+    scale = row_abs[du];
+    fu = Scalar(0);
+    for (int i = du - 1; i >= 0; --i) {
+      fu = fu * u + f;
+      f = f * u + row[i];
+      fv = fv * u + row_v[i];
+      scale = scale * au + row_abs[i];
     }
   }
 

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "specpoly/bivariate.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/query.hpp"
 
@@ -40,7 +41,8 @@ class Phases {
   void validate(TupleState<Scalar>& s) const;
 
  private:
-  void add_candidate(TupleState<Scalar>& s, Scalar u, Scalar v) const;
+  void add_candidate(TupleState<Scalar>& s, const Bivariate<Scalar>& fa,
+                     const Bivariate<Scalar>& fb, Scalar u, Scalar v) const;
   const Query& query_;
   const ChainKernels<Scalar>* kernels_;
   int newton_steps_;

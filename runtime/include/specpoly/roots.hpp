@@ -95,6 +95,28 @@ inline Scalar estrin(const Scalar* c, const Scalar* pw) {
   }
 }
 
+// (i + k)! / i!, the factor of c[i + k] in the k-th derivative, from a table built at compile
+// time.
+template <int MaxDegree>
+struct FallingTable {
+  double v[MaxDegree + 1][MaxDegree + 1];
+  constexpr FallingTable() : v() {
+    for (int k = 0; k <= MaxDegree; ++k) {
+      for (int i = 0; i + k <= MaxDegree; ++i) {
+        double f = 1;
+        for (int j = i + 1; j <= i + k; ++j) f *= j;
+        v[k][i] = f;
+      }
+    }
+  }
+};
+
+template <int MaxDegree, typename Scalar>
+inline Scalar falling(int i, int k) {
+  static constexpr FallingTable<MaxDegree> kTable{};
+  return Scalar(kTable.v[k][i]);
+}
+
 template <typename Scalar>
 inline bool opposite(Scalar u, Scalar v) {
   return (u < Scalar(0) && v > Scalar(0)) || (u > Scalar(0) && v < Scalar(0));
@@ -112,17 +134,37 @@ inline Scalar eval_abs_poly(const Scalar* c, int degree, Scalar ax) {
 
 // Collects roots in ascending order. Dropping near-duplicates here is what turns an exact zero
 // at a piece boundary, found from both sides, into a single report. The capacity check keeps
-// degenerate input from ever writing past the caller's buffer.
+// degenerate input from ever writing past the caller's buffer. Tangential roots without a sign
+// change are weak: the tangency band can hold more of them than a degree-cap buffer has room
+// for next to the sign changes, so a full buffer gives up a weak root for a sign change.
 template <typename Scalar>
 struct RootSink {
   Scalar* out;
   int cap;
   Scalar xtol;
   int count;
+  unsigned long long weak;  // bit i: out[i] is weak
 
-  void push(Scalar r) {
-    if (count > 0 && r - out[count - 1] < xtol) return;
-    if (count < cap) out[count++] = r;
+  void push(Scalar r, bool is_weak = false) {
+    if (count > 0 && r - out[count - 1] < xtol) {
+      if (!is_weak) weak &= ~(1ull << (count - 1));
+      return;
+    }
+    if (count < cap) {
+      if (is_weak) weak |= 1ull << count;
+      out[count++] = r;
+      return;
+    }
+    if (!is_weak && weak != 0) evict_weak(r);
+  }
+
+  void evict_weak(Scalar r) {
+    int w = count - 1;
+    while (!((weak >> w) & 1ull)) --w;
+    for (int i = w; i + 1 < count; ++i) out[i] = out[i + 1];
+    const unsigned long long below = (1ull << w) - 1;
+    weak = (weak & below) | ((weak >> 1) & ~below);
+    out[count - 1] = r;
   }
 };
 
@@ -135,6 +177,21 @@ struct Tolerances {
   Scalar xtol;        // roots closer than this are reported once
   Scalar touch;       // |p(x*)| <= touch * scale(x*): the extremum x* is in the tangency band
   Scalar merge_dist;  // sign changes this close to an extremum in the band are reported as it
+  // Exact zeros at lo and hi count as the caller sees them: with the caller's coefficients and
+  // Horner's rule, not after normalization and in the evaluation order used inside. That check
+  // runs only where the inside value is small enough to be such a zero (at most zero_bound).
+  const Scalar* user_c;  // null on levels below the final one
+  int user_degree;
+  Scalar zero_bound;
+
+  Scalar end_value(Scalar x, Scalar fx) const {
+    using std::abs;
+    if (user_c != nullptr && abs(fx) <= zero_bound &&
+        eval_poly(user_c, user_degree, x) == Scalar(0)) {
+      return Scalar(0);
+    }
+    return fx;
+  }
 };
 
 // Reports what lies around an extremum xc of p (value fc) between a and b, given the roots rl in
@@ -144,10 +201,14 @@ struct Tolerances {
 // defined to about sqrt(eps)), which would otherwise be reported twice at noise-determined
 // places.
 template <typename Scalar>
-inline void report_extremum(Scalar xc, bool in_band, bool has_l, Scalar rl, bool has_r, Scalar rr,
-                            Scalar merge_dist, RootSink<Scalar>& sink) {
-  if (in_band && (!has_l || xc - rl <= merge_dist) && (!has_r || rr - xc <= merge_dist)) {
+inline void report_extremum(Scalar xc, Scalar fc, bool in_band, bool has_l, Scalar rl, bool has_r,
+                            Scalar rr, Scalar merge_dist, RootSink<Scalar>& sink) {
+  if (fc == Scalar(0)) {
     sink.push(xc);
+    return;
+  }
+  if (in_band && (!has_l || xc - rl <= merge_dist) && (!has_r || rr - xc <= merge_dist)) {
+    sink.push(xc, !has_l && !has_r);
     return;
   }
   if (has_l) sink.push(rl);
@@ -172,8 +233,9 @@ inline bool in_touch_band(const Scalar* c, int degree, Scalar x, Scalar fx, Scal
 // correction: p'' costs an evaluation that runs in parallel with p and p', and cubic convergence
 // saves about one latency-bound iteration per root.
 template <int N, typename Scalar>
-inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2c, Scalar a,
-                             Scalar b, Scalar fa, Scalar x0, Scalar tol) {
+inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2c,
+                             const Scalar* d3c, Scalar a, Scalar b, Scalar fa, Scalar x0,
+                             Scalar tol) {
   using std::abs;
   const Scalar half(0.5);
   const bool rising = fa < Scalar(0);
@@ -185,7 +247,8 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
     const Powers<N, Scalar> pw(x);
     const Scalar f = estrin<N>(c, pw.pw);
     const Scalar df = estrin<N - 1>(dc, pw.pw);
-    const Scalar d2f = N >= 2 ? estrin<N - 2>(d2c, pw.pw) : Scalar(0);
+    const Scalar d2f = estrin<N - 2>(d2c, pw.pw);
+    const Scalar d3f = estrin<N - 3>(d3c, pw.pw);
     if (f == Scalar(0)) return x;
     const bool below = (f < Scalar(0)) == rising;
     a = below ? x : a;
@@ -194,8 +257,8 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
     const Scalar adx = abs(dx);
     // Tested before the bracket check: a converged iterate usually sits on a bracket end, where
     // even a sub-ulp step would look like it leaves the bracket and trigger useless bisection.
-    if (adx <= tol) return x - dx;
     Scalar xn = x - dx;
+    if (adx <= tol) return xn < a ? a : (xn > b ? b : xn);  // may step just past the bracket
     // The negated comparison also catches zero denominators and NaN steps.
     if (!(xn > a && xn < b) || adx * Scalar(2) > abs(step_old)) {
       xn = half * (a + b);
@@ -204,8 +267,13 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
       step = x - xn;
       was_halley = false;
     } else {
-      // Cubic convergence predicts the error after this step as |s_k|^4 / |s_{k-1}|^3; when that
-      // is already below tol the confirming evaluation can be skipped.
+      // Halley's error goes as C e^3 with C = (p''/2p')^2 - p'''/6p'; once the predicted error
+      // after this step is below tol, the confirming evaluation can be skipped. C from the
+      // derivatives, which costs one more parallel evaluation, allows this right after the
+      // first step; the observed ratio |s_k|^4 / |s_{k-1}|^3 covers the case that it misjudges.
+      // Both are multiplied out to keep divisions off the critical path.
+      const Scalar cn = Scalar(0.25) * d2f * d2f - d3f * df * Scalar(1.0 / 6.0);
+      if (Scalar(2) * abs(cn) * adx * adx * adx <= tol * df * df) return xn;
       if (was_halley && adx * adx * adx * adx <= tol * abs(step * step * step)) return xn;
       step_old = step;
       step = dx;
@@ -216,30 +284,56 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
   return x;
 }
 
-// Start for the root of p in (a, b), a piece on which p is convex or concave and changes sign,
-// from the values and slopes at both ends, which the caller already has: the root of their cubic
-// Hermite interpolant, which is usually accurate to a few digits. Two Newton steps on that cubic
-// begin at the tangent zero of the end with f f'' > 0 (Fourier's condition), which lies between
-// that end and the root, so they move monotonically toward it; they cost far less than one
-// evaluation of p at high degree.
+// Start for the root of p in (a, b), a piece on which p is convex or concave and changes sign:
+// the zero of the tangent at the end with f f'' > 0 (Fourier's condition), which lies between
+// that end and the root, so the first step cannot overshoot.
 template <typename Scalar>
-inline Scalar hermite_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Scalar ga, Scalar gb,
+inline Scalar fourier_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Scalar ga, Scalar gb,
                             bool convex) {
-  const Scalar h = b - a;
   const bool from_b = (fb > Scalar(0)) == convex;
-  Scalar t = from_b ? Scalar(1) - fb / (h * gb) : -fa / (h * ga);
-  if (!(t > Scalar(0) && t < Scalar(1))) t = fa / (fa - fb);
-  const Scalar c1 = h * ga;
-  const Scalar c2 = Scalar(3) * (fb - fa) - h * (Scalar(2) * ga + gb);
-  const Scalar c3 = Scalar(2) * (fa - fb) + h * (ga + gb);
-  for (int i = 0; i < 0; ++i) {
-    const Scalar v = ((c3 * t + c2) * t + c1) * t + fa;
-    const Scalar dv = (Scalar(3) * c3 * t + Scalar(2) * c2) * t + c1;
-    const Scalar tn = t - v / dv;
-    if (!(tn > Scalar(0) && tn < Scalar(1))) break;
-    t = tn;
-  }
-  return a + h * t;
+  const Scalar x = from_b ? b - fb / gb : a - fa / ga;
+  if (x > a && x < b) return x;
+  return a + (b - a) * (fa / (fa - fb));
+}
+
+// Start for the root of p in (a, b) where p is monotonic with nonzero slopes at both ends:
+// cubic Hermite interpolation of the inverse function x(y) through (fa, a, 1/ga) and
+// (fb, b, 1/gb), evaluated at y = 0. Unlike a root of a forward model it needs no iteration, and
+// its three divisions are independent, so they overlap.
+template <typename Scalar>
+inline Scalar inverse_hermite_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Scalar ga, Scalar gb,
+                                    bool convex) {
+  const Scalar dy = fb - fa;
+  const Scalar s = -fa / dy;
+  const Scalar ia = Scalar(1) / ga;
+  const Scalar ib = Scalar(1) / gb;
+  const Scalar u = Scalar(1) - s;
+  const Scalar h01 = s * s * (Scalar(3) - Scalar(2) * s);
+  const Scalar x = a + (b - a) * h01 + dy * s * u * (u * ia - s * ib);
+  if (x > a && x < b) return x;
+  return fourier_start(a, b, fa, fb, ga, gb, convex);
+}
+
+// Start for the root of p between its extremum xc (value fc, p''(xc) = f2c) and the end e (value
+// fe, slope ge), where p is monotonic. Near an extremum x - xc is a smooth function of
+// w = sqrt((p(x) - fc) / alpha), alpha = p''(xc) / 2, even though it is not one of p(x); cubic
+// Hermite interpolation of x(w) between w = 0 (slope 1) and the end, evaluated at the w of the
+// root, is accurate to a few digits where a tangent or a secant start is poor.
+template <typename Scalar>
+inline Scalar extremum_side_start(Scalar xc, Scalar fc, Scalar f2c, Scalar e, Scalar fe,
+                                  Scalar ge) {
+  using std::sqrt;
+  const Scalar rise = fe - fc;
+  const Scalar s = sqrt(-fc / rise);  // w of the root over w of the end, in (0, 1)
+  const Scalar wh = sqrt(Scalar(2) * rise / f2c);
+  const Scalar w_end = e > xc ? wh : -wh;
+  const Scalar u = Scalar(1) - s;
+  const Scalar h01 = s * s * (Scalar(3) - Scalar(2) * s);
+  const Scalar x = xc + (e - xc) * h01 + s * u * (w_end * u - Scalar(2) * rise / ge * s);
+  const Scalar lo = e > xc ? xc : e;
+  const Scalar hi = e > xc ? e : xc;
+  if (x > lo && x < hi) return x;
+  return e - fe / ge;  // tangent at the outer end, the Fourier end of this half
 }
 
 // Start for the root of p' in (a, b) where p' is monotonic and flat at ends that are roots of
@@ -276,9 +370,9 @@ inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Toleranc
                            Scalar* out) {
   using std::abs;
   using std::sqrt;
-  RootSink<Scalar> sink{out, 2, tol.xtol, 0};
-  const Scalar flo = eval_poly(q, 2, lo);
-  const Scalar fhi = eval_poly(q, 2, hi);
+  RootSink<Scalar> sink{out, 2, tol.xtol, 0, 0};
+  const Scalar flo = tol.end_value(lo, eval_poly(q, 2, lo));
+  const Scalar fhi = tol.end_value(hi, eval_poly(q, 2, hi));
   // Adding same-signed terms avoids the cancellation of the textbook formula. A sign change can
   // coexist with a rounded discriminant <= 0 only at a double root, where both formulas give xv.
   const Scalar xv = -q[1] / (Scalar(2) * q[2]);
@@ -299,7 +393,7 @@ inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Toleranc
   if (xv > lo && xv < hi) {
     const Scalar fv = eval_poly(q, 2, xv);
     const bool in_band = in_touch_band(q, 2, xv, fv, tol.touch, tol.touch * big_bound(q, lo, hi));
-    report_extremum(xv, in_band, opposite(flo, fv), clamp(r0, lo, xv), opposite(fv, fhi),
+    report_extremum(xv, fv, in_band, opposite(flo, fv), clamp(r0, lo, xv), opposite(fv, fhi),
                     clamp(r1, xv, hi), tol.merge_dist, sink);
   } else if (opposite(flo, fhi)) {
     // Monotonic on [lo, hi]: the vertex is outside, so is one of the two roots.
@@ -315,6 +409,7 @@ struct LevelArgs {
   const Scalar* dc;    // p'
   const Scalar* d2c;   // p''
   const Scalar* d3c;   // p'''
+  const Scalar* d4c;   // p'''', zero for N = 3
   const Scalar* infl;  // ascending roots of p'' in [lo, hi]
   int m;               // how many
   Scalar lo, hi;
@@ -333,8 +428,8 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
   if (!opposite(ga, gb)) {
     // p' keeps its sign: p is monotonic, with a root exactly when the ends disagree in sign.
     if (opposite(fa, fb)) {
-      const Scalar x0 = hermite_start(a, b, fa, fb, ga, gb, gb > ga);
-      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, b, fa, x0, rtol));
+      const Scalar x0 = inverse_hermite_start(a, b, fa, fb, ga, gb, gb > ga);
+      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, a, b, fa, x0, rtol));
     }
     return;
   }
@@ -357,8 +452,8 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
     // the negative end, only matters if it may be in the tangency band.
     need_extremum = (sfa < Scalar(0) ? -sfa : -sfb) <= g.touch_bound;
     if (!need_extremum) {
-      const Scalar x0 = hermite_start(a, b, fa, fb, ga, gb, convex);
-      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, a, b, fa, x0, rtol));
+      const Scalar x0 = fourier_start(a, b, fa, fb, ga, gb, convex);
+      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, a, b, fa, x0, rtol));
       return;
     }
   } else {
@@ -367,28 +462,30 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
   if (!need_extremum) return;
 
   const Scalar x0 = flat_start(a, b, ga, gb, flat_a, flat_b);
-  const Scalar xc = bracketed_root<N - 1>(g.dc, g.d2c, g.d3c, a, b, ga, x0, g.tol.ctol);
-  const Scalar fc = estrin<N>(g.c, Powers<N, Scalar>(xc).pw);
+  const Scalar xc = bracketed_root<N - 1>(g.dc, g.d2c, g.d3c, g.d4c, a, b, ga, x0, g.tol.ctol);
+  const Powers<N, Scalar> pwc(xc);
+  const Scalar fc = estrin<N>(g.c, pwc.pw);
+  const Scalar f2c = estrin<N - 2>(g.d2c, pwc.pw);
   const bool in_band =
       g.tol.touch > Scalar(0) && in_touch_band(g.c, N, xc, fc, g.tol.touch, g.touch_bound);
   if (fc == Scalar(0) || (in_band && !opposite(fa, fc) && !opposite(fc, fb))) {
-    sink.push(xc);
+    report_extremum(xc, fc, in_band, false, xc, false, xc, g.tol.merge_dist, sink);
     return;
   }
-  // Both halves are monotonic, with p' = 0 at xc, so the outer end is the Fourier end.
+  // Both halves are monotonic, with p' = 0 at xc.
   const bool has_l = opposite(fa, fc);
   const bool has_r = opposite(fc, fb);
   Scalar rl = xc;
   Scalar rr = xc;
   if (has_l) {
-    const Scalar s0 = hermite_start(a, xc, fa, fc, ga, Scalar(0), convex);
-    rl = bracketed_root<N>(g.c, g.dc, g.d2c, a, xc, fa, s0, rtol);
+    const Scalar s0 = extremum_side_start(xc, fc, f2c, a, fa, ga);
+    rl = bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, a, xc, fa, s0, rtol);
   }
   if (has_r) {
-    const Scalar s1 = hermite_start(xc, b, fc, fb, Scalar(0), gb, convex);
-    rr = bracketed_root<N>(g.c, g.dc, g.d2c, xc, b, fc, s1, rtol);
+    const Scalar s1 = extremum_side_start(xc, fc, f2c, b, fb, gb);
+    rr = bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, xc, b, fc, s1, rtol);
   }
-  report_extremum(xc, in_band, has_l, rl, has_r, rr, g.tol.merge_dist, sink);
+  report_extremum(xc, fc, in_band, has_l, rl, has_r, rr, g.tol.merge_dist, sink);
 }
 
 // Roots of a degree-N (N >= 3) level in [lo, hi] from the roots of its second derivative.
@@ -408,8 +505,10 @@ inline int level_roots(const LevelArgs<Scalar>& g) {
   eval_at(0, g.lo);
   for (int j = 0; j < m; ++j) eval_at(j + 1, g.infl[j]);
   eval_at(m + 1, g.hi);
+  fs[0] = g.tol.end_value(g.lo, fs[0]);
+  fs[m + 1] = g.tol.end_value(g.hi, fs[m + 1]);
 
-  RootSink<Scalar> sink{g.out, N, g.tol.xtol, 0};
+  RootSink<Scalar> sink{g.out, N, g.tol.xtol, 0, 0};
   if (fs[0] == Scalar(0)) sink.push(xs[0]);
   for (int j = 0; j <= m; ++j) {
     piece_roots<N>(g, xs[j], xs[j + 1], fs[j], fs[j + 1], gs[j], gs[j + 1], j > 0, j < m, sink);
@@ -449,7 +548,7 @@ struct LevelDispatch<2, Scalar> {
 template <int MaxDegree, typename Scalar>
 int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
                Scalar xtol = Scalar(0), Scalar touch_tol = Scalar(-1)) {
-  static_assert(MaxDegree >= 1, "MaxDegree must be at least 1");
+  static_assert(MaxDegree >= 1 && MaxDegree <= 64, "MaxDegree must be in [1, 64]");
   using std::abs;
   using std::sqrt;
   const Scalar eps = std::numeric_limits<Scalar>::epsilon();
@@ -460,7 +559,7 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   for (int i = 0; i <= degree; ++i) {
     const Scalar a = abs(c[i]);
     if (!(a <= big)) return 0;  // NaN or Inf would otherwise poison every comparison below
-    if (a > cmax) cmax = a;
+    cmax = a > cmax ? a : cmax;
   }
   if (!(cmax > Scalar(0))) return 0;
   int n = degree;
@@ -472,7 +571,8 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
 
   // d[k] holds the k-th derivative of p / max|c|. Normalizing keeps float evaluations away from
   // overflow and underflow whatever the caller's units; roots are unchanged by the scaling.
-  std::array<std::array<Scalar, MaxDegree + 1>, MaxDegree + 1> d;
+  // One row beyond p^(n) holds zero: the p'''' that a cubic level's extremum search reads.
+  std::array<std::array<Scalar, MaxDegree + 1>, MaxDegree + 2> d;
   {
     const Scalar inv = Scalar(1) / cmax;
     if (inv <= big) {
@@ -500,20 +600,32 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   if (!(xtol > Scalar(0))) xtol = Scalar(4) * eps * rmax;
   if (!(touch_tol >= Scalar(0))) touch_tol = Scalar(64) * eps;
 
-  // Extrema and inflection points only delimit pieces. An error delta in one changes p there by
-  // about p'' delta^2 / 2, so delta ~ sqrt(eps) / 16 keeps that far below the rounding noise and
-  // saves Newton steps on every level but the last.
+  // Extrema of p only delimit pieces. An error delta in one changes p there by p'' delta^2 / 2,
+  // so delta ~ sqrt(eps) / 16 keeps that far below the rounding noise. The levels below only
+  // supply inflection points, whose errors change the convexity of p in a sliver of width delta,
+  // i.e. p by O(p''' delta^3): cbrt(eps) / 64 is enough there, and saves Newton steps.
+  using std::cbrt;
   Scalar ctol = sqrt(eps) * rmax * Scalar(0.0625);
   if (ctol < xtol) ctol = xtol;
+  Scalar itol = cbrt(eps) * rmax * Scalar(0.125);
+  if (itol < ctol) itol = ctol;
   // Rounding noise of size eps * scale splits a double root into two about sqrt(eps) apart.
   const Scalar merge_dist = Scalar(4) * sqrt(eps) * rmax;
-  const detail::Tolerances<Scalar> final_tol{xtol, ctol, xtol, touch_tol, merge_dist};
-  const detail::Tolerances<Scalar> inner_tol{ctol, ctol, xtol, Scalar(0), Scalar(0)};
+  // rmax^n sum |c_i| bounds the scale on [lo, hi], for cheap tests before the exact one.
+  Scalar bound(0);
+  for (int i = n; i >= 0; --i) bound = bound * rmax + abs(d[0][i]);
+  // A caller's exact zero differs from the value inside by rounding only: both evaluations err
+  // by at most about 2 (degree + 1) eps scale.
+  const Scalar zero_bound = Scalar(4 * (degree + 1)) * eps * bound;
+  const detail::Tolerances<Scalar> final_tol{xtol,       ctol, xtol,   touch_tol,
+                                             merge_dist, c,    degree, zero_bound};
+  const detail::Tolerances<Scalar> inner_tol{itol,      itol,    xtol, Scalar(0),
+                                             Scalar(0), nullptr, 0,    Scalar(0)};
 
   if (n == 1) {
-    detail::RootSink<Scalar> sink{roots, 1, xtol, 0};
-    const Scalar flo = eval_poly(d[0].data(), 1, lo);
-    const Scalar fhi = eval_poly(d[0].data(), 1, hi);
+    detail::RootSink<Scalar> sink{roots, 1, xtol, 0, 0};
+    const Scalar flo = final_tol.end_value(lo, eval_poly(d[0].data(), 1, lo));
+    const Scalar fhi = final_tol.end_value(hi, eval_poly(d[0].data(), 1, hi));
     if (flo == Scalar(0)) sink.push(lo);
     if (detail::opposite(flo, fhi)) {
       Scalar r = -d[0][0] / d[0][1];
@@ -525,9 +637,13 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   }
   if (n == 2) return detail::quadratic_roots(d[0].data(), lo, hi, final_tol, roots);
 
+  // From p directly rather than from the previous row: no dependency chain through memory, and
+  // one rounding per coefficient.
   for (int k = 1; k <= n; ++k) {
-    for (int i = 0; i <= n - k; ++i) d[k][i] = d[k - 1][i + 1] * Scalar(i + 1);
+    for (int i = 0; i <= n - k; ++i)
+      d[k][i] = d[0][i + k] * detail::falling<MaxDegree, Scalar>(i, k);
   }
+  d[n + 1][0] = Scalar(0);
 
   // The levels solved are p^(k) for k = n-2 or n-1 (closed form), then every second one down to
   // p itself. Roots of one level live in one buffer while the next level writes the other; the
@@ -545,10 +661,6 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
     if (r >= lo && r <= hi) infl[m++] = r;
   }
 
-  // rmax^n sum |c_i| bounds the scale on [lo, hi], for cheap tests before the exact one.
-  Scalar bound(0);
-  for (int i = n; i >= 0; --i) bound = bound * rmax + abs(d[0][i]);
-
   for (k -= 2; k >= 0; k -= 2) {
     const bool final_level = k == 0;
     Scalar* out = final_level ? roots : next;
@@ -556,6 +668,7 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
                                          d[k + 1].data(),
                                          d[k + 2].data(),
                                          d[k + 3].data(),
+                                         d[k + 4].data(),
                                          infl,
                                          m,
                                          lo,
