@@ -14,7 +14,21 @@
 
 namespace specpoly::generated {
 
+// Layout of the kernels' input array: start (3), end (3), then per vertex corner positions (9),
+// corner normals (9) and the scalars below, then the gauge axis (3).
+inline constexpr int kVertexStride = 27;
+inline constexpr int kScalarEta = 18;
+inline constexpr int kScalarInvEta = 19;
+inline constexpr int kScalarSigma = 20;
+inline constexpr int kScalarMu = 21;
+inline constexpr int kScalarSmu = 22;
+inline constexpr int kScalarC0 = 23;
+inline constexpr int kScalarC1 = 24;
+inline constexpr int kScalarD0 = 25;
+inline constexpr int kScalarD1 = 26;
+
 // Sizes that fit every generated chain, for the runtime's fixed scratch arrays.
+inline constexpr int kMaxScratch = std::max({ chain_R::kScratch, chain_T::kScratch });
 inline constexpr int kMaxInputs = std::max({ chain_R::kInputCount, chain_T::kInputCount });
 inline constexpr int kMaxTerms = std::max({ chain_R::kTermsA, chain_R::kTermsB, chain_T::kTermsA, chain_T::kTermsB });
 inline constexpr int kMaxSize = std::max({ chain_R::kSize, chain_T::kSize });

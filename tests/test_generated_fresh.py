@@ -46,5 +46,5 @@ def test_headers_state_operation_counts_and_regeneration():
         assert "make generate" in head
         for kernel in ("coefficients", "bezout", "determinant"):
             assert f"//   {kernel}" in head
-        assert "flops per tuple" in head
+        assert "flops per system" in head
         assert "std::" not in text, "math calls must stay unqualified for SIMD types"

@@ -213,3 +213,30 @@ def evaluate(builder: Builder, outputs: Sequence[int], values: Mapping[str, Frac
         else:
             result[x] = -result[node[1]]
     return [result[x] for x in outputs]
+
+
+# A Mersenne prime: evaluation modulo it tests identical vanishing (Schwartz-Zippel) without the
+# coefficient growth of exact rationals.
+PRIME = 2**61 - 1
+
+
+def evaluate_mod(builder: Builder, outputs: Sequence[int], values: Mapping[str, int]) -> list[int]:
+    """Evaluates nodes modulo PRIME; inputs are residues."""
+    needed = live_nodes(builder, outputs)
+    result: dict[int, int] = {}
+    nodes = builder.nodes
+    for x in needed:
+        node = nodes[x]
+        kind = node[0]
+        if kind == "const":
+            c = node[1]
+            result[x] = c.numerator % PRIME * pow(c.denominator, -1, PRIME) % PRIME
+        elif kind == "input":
+            result[x] = values[node[1]]
+        elif kind == "add":
+            result[x] = (result[node[1]] + result[node[2]]) % PRIME
+        elif kind == "mul":
+            result[x] = result[node[1]] * result[node[2]] % PRIME
+        else:
+            result[x] = -result[node[1]] % PRIME
+    return [result[x] for x in outputs]

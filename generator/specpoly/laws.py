@@ -47,8 +47,22 @@ def refraction_angle(d_in: Vec, d_out: Vec, n: Vec, eta: Any) -> Any:
     return dot(c_in, c_in) * dot(d_out, d_out) - eta * eta * dot(c_out, c_out) * dot(d_in, d_in)
 
 
-def constraints(letter: str, d_in: Vec, d_out: Vec, n: Vec, eta: Any, axis: Vec) -> tuple:
-    """The pair (coplanarity, angle) for the law named by a chain letter."""
+def constraints(
+    letter: str, d_in: Vec, d_out: Vec, n: Vec, eta: Any, axis: Vec, across: Vec
+) -> tuple:
+    """The pair (coplanarity, angle) for the law named by a chain letter.
+
+    Args:
+        letter: R or T.
+        d_in: Incoming direction (any positive multiple).
+        d_out: Outgoing direction (any multiple of constant sign).
+        n: Normal (any multiple).
+        eta: Index on the outgoing side over index on the incoming side.
+        axis: The gauge axis of the reflection constraint.
+        across: Any vector equal to d_out modulo d_in (end minus the previous vertex), used in
+            the coplanarity, whose value only depends on that part, at a lower degree.
+    """
+    cop = coplanarity(d_in, across, n)
     if letter == "R":
-        return coplanarity(d_in, d_out, n), reflection_angle(d_in, d_out, n, axis)
-    return coplanarity(d_in, d_out, n), refraction_angle(d_in, d_out, n, eta)
+        return cop, reflection_angle(d_in, d_out, n, axis)
+    return cop, refraction_angle(d_in, d_out, n, eta)

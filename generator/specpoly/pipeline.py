@@ -17,11 +17,15 @@ from .bezout import bezout_matrix
 from .chain import Chain
 from .derivation import derive
 from .determinant import determinant
-from .ir import Builder, Kernel
+from .ir import PRIME, Builder, Kernel, evaluate_mod
 from .polynomials import BiPoly, UniPoly
 
-# Independent random rational points at which a term must vanish to count as identically zero.
+# Independent random points (residues modulo PRIME) at which a term must vanish to count as
+# identically zero; a false zero has probability below degree / PRIME per point.
 ZERO_TEST_POINTS = 3
+# Bézout matrices up to this size also get unrolled Bézout and determinant kernels (the `expand`
+# solver); larger ones are built numerically at each v by the runtime.
+EXPAND_MAX_SIZE = 6
 
 
 class IRRing:
@@ -43,8 +47,8 @@ class CompiledChain:
 
     chain: Chain
     coefficients: Kernel
-    bezout: Kernel
-    determinant: Kernel
+    bezout: Kernel | None
+    determinant: Kernel | None
     a_terms: tuple[tuple[int, int], ...]
     b_terms: tuple[tuple[int, int], ...]
     size: int
@@ -52,9 +56,9 @@ class CompiledChain:
     det_degree: int
 
     @property
-    def kernels(self) -> tuple[Kernel, Kernel, Kernel]:
-        """The kernels in phase order."""
-        return (self.coefficients, self.bezout, self.determinant)
+    def kernels(self) -> tuple[Kernel, ...]:
+        """The generated kernels in phase order."""
+        return tuple(k for k in (self.coefficients, self.bezout, self.determinant) if k)
 
     def degrees(self) -> dict[str, int]:
         """Total and u-degrees of the system, the Bézout size and the determinant degree."""
@@ -67,6 +71,11 @@ class CompiledChain:
             "entry_degree": self.entry_degree,
             "det_degree": self.det_degree,
         }
+
+
+def random_residues(rng: random.Random, length: int) -> dict[str, int]:
+    """Random residues modulo PRIME for every input of a chain."""
+    return {name: rng.randrange(PRIME) for name in layout.input_names(length)}
 
 
 def random_inputs(rng: random.Random, length: int) -> dict[str, Fraction]:
@@ -82,28 +91,20 @@ def _coefficient_kernel(chain: Chain, rng: random.Random) -> tuple[Kernel, list,
     system = derive(chain, IRRing(builder))
     names = layout.input_names(len(chain))
     terms_a, terms_b = system.a.as_dict(), system.b.as_dict()
-    probe = Kernel(
-        "probe",
-        builder,
-        tuple((n, "in", i) for i, n in enumerate(names)),
-        tuple(("a", k, c) for k, c in enumerate(terms_a.values()))
-        + tuple(("b", k, c) for k, c in enumerate(terms_b.values())),
-        ("in",),
-        ("a", "b"),
-    )
+    roots = list(terms_a.values()) + list(terms_b.values())
     nonzero_a: set[int] = set()
     nonzero_b: set[int] = set()
     for _ in range(ZERO_TEST_POINTS):
-        values = random_inputs(rng, len(chain))
-        out = probe.evaluate({"in": [values[n] for n in names]})
-        nonzero_a |= {k for k, x in enumerate(out.get("a", [])) if x != 0}
-        nonzero_b |= {k for k, x in enumerate(out.get("b", [])) if x != 0}
+        out = evaluate_mod(builder, roots, random_residues(rng, len(chain)))
+        nonzero_a |= {k for k, x in enumerate(out[: len(terms_a)]) if x != 0}
+        nonzero_b |= {k for k, x in enumerate(out[len(terms_a) :]) if x != 0}
     kept_a = [e for k, e in enumerate(terms_a) if k in nonzero_a]
     kept_b = [e for k, e in enumerate(terms_b) if k in nonzero_b]
     outputs = tuple(("a", k, terms_a[e]) for k, e in enumerate(kept_a)) + tuple(
         ("b", k, terms_b[e]) for k, e in enumerate(kept_b)
     )
-    kernel = Kernel("coefficients", builder, probe.inputs, outputs, ("in",), ("a", "b"))
+    inputs = tuple((n, "in", i) for i, n in enumerate(names))
+    kernel = Kernel("coefficients", builder, inputs, outputs, ("in",), ("a", "b"))
     return kernel, kept_a, kept_b
 
 
@@ -156,16 +157,27 @@ def _determinant_kernel(bezout: Kernel, size: int, degree: int) -> Kernel:
     return Kernel("determinant", builder, tuple(inputs), outputs, ("r",), ("det",))
 
 
+def _run_mod(kernel: Kernel, arrays: dict[str, list[int]]) -> dict[str, list[int]]:
+    values = {name: arrays[array][index] for name, array, index in kernel.inputs}
+    results = evaluate_mod(kernel.builder, [node for _, _, node in kernel.outputs], values)
+    out: dict[str, list[int]] = {}
+    for (array, index, _), value in zip(kernel.outputs, results):
+        column = out.setdefault(array, [])
+        column.extend([0] * (index + 1 - len(column)))
+        column[index] = value
+    return out
+
+
 def _trim_determinant(chain: Chain, kernels: list[Kernel], rng: random.Random) -> Kernel:
     """Drops leading determinant coefficients that vanish for every geometry."""
     coefficients, bezout, det = kernels
     names = layout.input_names(len(chain))
     top = -1
     for _ in range(ZERO_TEST_POINTS):
-        values = random_inputs(rng, len(chain))
-        arrays = coefficients.evaluate({"in": [values[n] for n in names]})
-        arrays.update(bezout.evaluate(arrays))
-        out = det.evaluate(arrays)["det"]
+        values = random_residues(rng, len(chain))
+        arrays = _run_mod(coefficients, {"in": [values[n] for n in names]})
+        arrays.update(_run_mod(bezout, arrays))
+        out = _run_mod(det, arrays)["det"]
         top = max([top] + [k for k, x in enumerate(out) if x != 0])
     outputs = tuple(o for o in det.outputs if o[1] <= top)
     return Kernel(det.name, det.builder, det.inputs, outputs, det.input_arrays, det.output_arrays)
@@ -182,9 +194,16 @@ def compile_chain(chain: Chain) -> CompiledChain:
     """
     rng = random.Random(f"specpoly:{chain}")
     coefficients, a_terms, b_terms = _coefficient_kernel(chain, rng)
-    bezout, size, entry_degree = _bezout_kernel(a_terms, b_terms)
-    det = _determinant_kernel(bezout, size, entry_degree)
-    det = _trim_determinant(chain, [coefficients, bezout, det], rng)
+    size = max(max(i for i, _ in a_terms), max(i for i, _ in b_terms))
+    bezout = det = None
+    det_degree = _degree_bound(a_terms, b_terms)
+    # Entries of R(v) have degree at most deg_v(a) + deg_v(b).
+    entry_degree = max(j for _, j in a_terms) + max(j for _, j in b_terms)
+    if size <= EXPAND_MAX_SIZE:
+        bezout, size, entry_degree = _bezout_kernel(a_terms, b_terms)
+        det = _determinant_kernel(bezout, size, entry_degree)
+        det = _trim_determinant(chain, [coefficients, bezout, det], rng)
+        det_degree = len(det.outputs) - 1
     return CompiledChain(
         chain=chain,
         coefficients=coefficients,
@@ -194,5 +213,10 @@ def compile_chain(chain: Chain) -> CompiledChain:
         b_terms=tuple(b_terms),
         size=size,
         entry_degree=entry_degree,
-        det_degree=len(det.outputs) - 1,
+        det_degree=det_degree,
     )
+
+
+def _degree_bound(a_terms: list, b_terms: list) -> int:
+    """Bézout's bound deg a * deg b on the degree of the resultant in v."""
+    return max(i + j for i, j in a_terms) * max(i + j for i, j in b_terms)

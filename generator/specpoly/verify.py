@@ -91,13 +91,20 @@ def sample_inputs(chain: Chain, seed: int, count: int) -> list[dict[str, Fractio
     for case in plant_many(seed, str(chain), count):
         p, n = case.triangles[0]
         g = np.cross(p[1] - p[0], p[2] - p[0])
-        ratio = case.eta[0] if np.dot(g, case.start - p[0]) >= 0 else 1.0 / case.eta[0]
+        front = np.dot(g, case.start - p[0]) >= 0
+        ratio = case.eta[0] if front else 1.0 / case.eta[0]
         axis = np.cross(n.sum(axis=0), case.end - case.start)
         axis /= np.linalg.norm(axis)
-        values = list(case.start) + list(case.end) + list(p.ravel()) + list(n.ravel())
-        values += [ratio] + list(axis)
-        names = layout.input_names(len(chain))
-        inputs.append({name: _dyadic(x) for name, x in zip(names, values)})
+        values = dict(zip(layout.vector_names("start"), case.start))
+        values.update(zip(layout.vector_names("end"), case.end))
+        values.update(zip(layout.vector_names("axis"), axis))
+        for corner in range(3):
+            values.update(zip(layout.vector_names(f"p0{corner}"), p[corner]))
+            values.update(zip(layout.vector_names(f"n0{corner}"), n[corner]))
+        scalars = {"eta": ratio, "inv_eta": 1 / ratio, "sigma": -1.0 if front else 1.0}
+        for name in layout.VERTEX_SCALARS:
+            values[layout.scalar_name(name, 0)] = scalars.get(name, 1.0)
+        inputs.append({name: _dyadic(x) for name, x in values.items()})
     return inputs
 
 

@@ -102,12 +102,13 @@ py::dict evaluate_typed(const ChainKernels<Scalar>& k, const Array& inputs) {
   const py::ssize_t rn = k.size * k.size * (k.entry_degree + 1);
   Array a({n, py::ssize_t(k.terms_a)}), b({n, py::ssize_t(k.terms_b)}), r({n, rn}),
       det({n, py::ssize_t(k.det_degree + 1)});
-  std::vector<Scalar> x(k.input_count), ca(k.terms_a), cb(k.terms_b), cr(rn), cd(k.det_degree + 1);
+  std::vector<Scalar> x(k.input_count), ca(k.terms_a), cb(k.terms_b), cr(rn), cd(k.det_degree + 1),
+      scratch(k.scratch + 1);
   for (py::ssize_t i = 0; i < n; ++i) {
     for (int j = 0; j < k.input_count; ++j) x[j] = Scalar(in(i, j));
-    k.coefficients(x.data(), ca.data(), cb.data());
-    k.bezout(ca.data(), cb.data(), cr.data());
-    k.determinant(cr.data(), cd.data());
+    k.coefficients(x.data(), ca.data(), cb.data(), scratch.data());
+    k.bezout(ca.data(), cb.data(), cr.data(), scratch.data());
+    k.determinant(cr.data(), cd.data(), scratch.data());
     for (int j = 0; j < k.terms_a; ++j) a.mutable_at(i, j) = double(ca[j]);
     for (int j = 0; j < k.terms_b; ++j) b.mutable_at(i, j) = double(cb[j]);
     for (py::ssize_t j = 0; j < rn; ++j) r.mutable_at(i, j) = double(cr[j]);

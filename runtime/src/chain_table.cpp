@@ -5,15 +5,22 @@
 namespace specpoly {
 namespace {
 
-#define SPECPOLY_ENTRY(C)                                                                 \
-  ChainKernels<Scalar>{                                                                   \
-      generated::chain_##C::kName,           generated::chain_##C::kLength,               \
-      generated::chain_##C::kInputCount,     generated::chain_##C::kTermsA,               \
-      generated::chain_##C::kTermsB,         generated::chain_##C::kExpA,                 \
-      generated::chain_##C::kExpB,           generated::chain_##C::kSize,                 \
-      generated::chain_##C::kEntryDegree,    generated::chain_##C::kDetDegree,            \
-      generated::chain_##C::kFlops,          &generated::chain_##C::coefficients<Scalar>, \
-      &generated::chain_##C::bezout<Scalar>, &generated::chain_##C::determinant<Scalar>},
+#define SPECPOLY_ENTRY(C)                                           \
+  ChainKernels<Scalar>{generated::chain_##C::kName,                 \
+                       generated::chain_##C::kLength,               \
+                       generated::chain_##C::kInputCount,           \
+                       generated::chain_##C::kTermsA,               \
+                       generated::chain_##C::kTermsB,               \
+                       generated::chain_##C::kExpA,                 \
+                       generated::chain_##C::kExpB,                 \
+                       generated::chain_##C::kSize,                 \
+                       generated::chain_##C::kEntryDegree,          \
+                       generated::chain_##C::kDetDegree,            \
+                       generated::chain_##C::kFlops,                \
+                       generated::chain_##C::kScratch,              \
+                       &generated::chain_##C::coefficients<Scalar>, \
+                       generated::chain_##C::kBezout<Scalar>,       \
+                       generated::chain_##C::kDeterminant<Scalar>},
 
 template <typename Scalar>
 const std::vector<ChainKernels<Scalar>>& table() {

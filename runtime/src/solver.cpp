@@ -101,30 +101,36 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
   put((query_.start - s.center) * inv);
   put((query_.end - s.center) * inv);
   Vec3<double> mean_normal{};
-  for (const Triangle& t : query_.triangles) {
+  for (int i = 0; i < kernels_->length; ++i) {
+    const Triangle& t = query_.triangles[i];
     for (const auto& p : t.p) put((p - s.center) * inv);
     double nmax = 0;
     for (const auto& n : t.n) nmax = std::max(nmax, length(n));
     for (const auto& n : t.n) put(n * (1.0 / nmax));
+    // Light that arrives from behind sees the reciprocal ratio of indices.
+    const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
+    const double side = dot(g, query_.start - t.p[0]);
+    s.eta[i] = side >= 0 ? query_.eta[i] : 1.0 / query_.eta[i];
+    Scalar* scalars = s.in + 6 + i * generated::kVertexStride;
+    scalars[generated::kScalarEta] = Scalar(s.eta[i]);
+    scalars[generated::kScalarInvEta] = Scalar(1.0 / s.eta[i]);
+    scalars[generated::kScalarSigma] = Scalar(side >= 0 ? -1 : 1);
+    // The square-root approximant's inputs belong to refractions before the last vertex.
+    for (int k : {generated::kScalarMu, generated::kScalarSmu, generated::kScalarC0,
+                  generated::kScalarC1, generated::kScalarD0, generated::kScalarD1})
+      scalars[k] = Scalar(1);
+    k += generated::kVertexStride - 18;
   }
   for (const auto& n : query_.triangles.back().n) mean_normal = mean_normal + normalize(n);
   const Triangle& last = query_.triangles.back();
   const Vec3<double> ng = cross(last.p[1] - last.p[0], last.p[2] - last.p[0]);
   if (length(mean_normal) < 1e-6) mean_normal = ng;
-  // Light that arrives from behind sees the reciprocal ratio of indices.
-  for (int i = 0; i < kernels_->length; ++i) {
-    const Triangle& t = query_.triangles[i];
-    const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
-    const double side = dot(g, query_.start - t.p[0]);
-    s.eta[i] = side >= 0 ? query_.eta[i] : 1.0 / query_.eta[i];
-    s.in[k++] = Scalar(s.eta[i]);
-  }
   put(gauge_axis(query_.end - query_.start, mean_normal));
 }
 
 template <typename Scalar>
 void Phases<Scalar>::coefficients(TupleState<Scalar>& s) const {
-  kernels_->coefficients(s.in, s.a, s.b);
+  kernels_->coefficients(s.in, s.a, s.b, s.scratch);
   // Each polynomial may be scaled freely; unit size keeps float away from overflow.
   const Scalar ma = max_abs(s.a, kernels_->terms_a), mb = max_abs(s.b, kernels_->terms_b);
   if (ma > Scalar(0))
@@ -151,7 +157,7 @@ void Phases<Scalar>::bezout(TupleState<Scalar>& s) const {
   stats.bezout_size = du;
   s.full_degree = du == k.size;
   if (s.full_degree) {
-    k.bezout(s.a, s.b, s.r);
+    k.bezout(s.a, s.b, s.r, s.scratch);
   } else {
     stats.reduced_degree = true;
     if (du == 0) {
@@ -185,7 +191,7 @@ void Phases<Scalar>::determinant(TupleState<Scalar>& s) const {
   SolveStats& stats = s.result.stats;
   if (stats.degenerate) return;
   if (s.full_degree) {
-    kernels_->determinant(s.r, s.det);
+    kernels_->determinant(s.r, s.det, s.scratch);
     s.det_degree = kernels_->det_degree;
   }
   const Scalar m = max_abs(s.det, s.det_degree + 1);

@@ -248,8 +248,7 @@ TYPED_TEST(RootsTest, RootsAtBothEnds) {
   // A single root at an end, linear and quadratic (closed-form paths).
   EXPECT_EQ(solve(std::vector<T>{T(0), T(1)}, T(0), T(1)), std::vector<T>{T(0)});
   EXPECT_EQ(solve(std::vector<T>{T(-1), T(1)}, T(0), T(1)), std::vector<T>{T(1)});
-  EXPECT_EQ(solve(std::vector<T>{T(0), T(-0.5), T(1)}, T(0), T(1)),
-            (std::vector<T>{T(0), T(0.5)}));
+  EXPECT_EQ(solve(std::vector<T>{T(0), T(-0.5), T(1)}, T(0), T(1)), (std::vector<T>{T(0), T(0.5)}));
 }
 
 TYPED_TEST(RootsTest, RootsJustOutsideAreNotReported) {
@@ -288,10 +287,10 @@ TYPED_TEST(RootsTest, DoubleRootIsReportedOnce) {
     LD lead;
   };
   const Case cases[] = {
-      {{0.7}, 1},            // (x - 0.3)^2 (x - 0.7)
-      {{0.7}, -2},           // the same flipped: a maximum touching zero
-      {{}, 1},               // (x - 0.3)^2 alone, the closed-form quadratic
-      {{0.7, -0.4, 1.6}, 1}, // higher degree
+      {{0.7}, 1},             // (x - 0.3)^2 (x - 0.7)
+      {{0.7}, -2},            // the same flipped: a maximum touching zero
+      {{}, 1},                // (x - 0.3)^2 alone, the closed-form quadratic
+      {{0.7, -0.4, 1.6}, 1},  // higher degree
       {{0.05, 0.7, 0.95, -1.5, 2.5}, 0.5},
   };
   for (const Case& k : cases) {
@@ -308,7 +307,8 @@ TYPED_TEST(RootsTest, DoubleRootIsReportedOnce) {
     std::sort(expect.begin(), expect.end());
     ASSERT_EQ(got.size(), expect.size()) << "degree " << roots.size();
     for (size_t i = 0; i < expect.size(); ++i) {
-      const LD tol = expect[i] == LD(0.3) ? LD(Traits<T>::kTangent) : root_tolerance<T>(cl, expect[i]);
+      const LD tol =
+          expect[i] == LD(0.3) ? LD(Traits<T>::kTangent) : root_tolerance<T>(cl, expect[i]);
       EXPECT_NEAR(got[i], expect[i], tol) << "degree " << roots.size();
     }
   }
@@ -317,8 +317,8 @@ TYPED_TEST(RootsTest, DoubleRootIsReportedOnce) {
 TYPED_TEST(RootsTest, ClusteredRootsAreSeparated) {
   using T = TypeParam;
   const LD d = Traits<T>::kCluster;
-  for (const std::vector<LD>& extra : {std::vector<LD>{}, std::vector<LD>{0.2, 0.8},
-                                       std::vector<LD>{0.1, 0.8, -0.7}}) {
+  for (const std::vector<LD>& extra :
+       {std::vector<LD>{}, std::vector<LD>{0.2, 0.8}, std::vector<LD>{0.1, 0.8, -0.7}}) {
     std::vector<LD> roots = extra;
     roots.push_back(0.5);
     roots.push_back(0.5 + d);
@@ -345,8 +345,8 @@ TYPED_TEST(RootsTest, NoRootsInRange) {
   EXPECT_TRUE(solve(rounded<T>(from_roots({2, -1, 3, -0.5}, 1)), T(0), T(1)).empty());
   // A clear minimum above zero.
   EXPECT_TRUE(solve(rounded<T>(times_pair({1}, 0.5, 0.1)), T(0), T(1)).empty());
-  EXPECT_TRUE(solve(rounded<T>(times_pair(from_roots({1.5, -0.3, 2}, 1), 0.4, 0.2)), T(0), T(1))
-                  .empty());
+  EXPECT_TRUE(
+      solve(rounded<T>(times_pair(from_roots({1.5, -0.3, 2}, 1), 0.4, 0.2)), T(0), T(1)).empty());
   EXPECT_TRUE(solve(std::vector<T>{T(3)}, T(0), T(1)).empty());  // nonzero constant
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
@@ -356,8 +356,7 @@ TYPED_TEST(RootsTest, NoRootsInRange) {
     for (int i = 0; i < degree; ++i) {
       roots.push_back(u(rng) < 0.5 ? -0.05 - 2 * u(rng) : 1.05 + 2 * u(rng));
     }
-    EXPECT_TRUE(solve(rounded<T>(from_roots(roots, 1)), T(0), T(1)).empty())
-        << "degree " << degree;
+    EXPECT_TRUE(solve(rounded<T>(from_roots(roots, 1)), T(0), T(1)).empty()) << "degree " << degree;
   }
 }
 
@@ -448,7 +447,8 @@ TYPED_TEST(RootsTest, WilkinsonLike) {
     const LD tol = root_tolerance<T>(cl, r);
     if (tol > 0.025) continue;
     ++resolved;
-    const bool found = std::any_of(got.begin(), got.end(), [&](T x) { return std::fabs(x - r) <= tol; });
+    const bool found =
+        std::any_of(got.begin(), got.end(), [&](T x) { return std::fabs(x - r) <= tol; });
     EXPECT_TRUE(found) << "root " << static_cast<double>(r);
   }
   EXPECT_GE(resolved, Traits<T>::kWilkinsonResolved);

@@ -17,15 +17,18 @@ struct ChainKernels {
   const int (*exp_a)[2];
   const int (*exp_b)[2];
   int size, entry_degree, det_degree, flops;
-  void (*coefficients)(const Scalar*, Scalar*, Scalar*);
-  void (*bezout)(const Scalar*, const Scalar*, Scalar*);
-  void (*determinant)(const Scalar*, Scalar*);
+  int scratch;  // temporaries the kernels need in their last argument
+  void (*coefficients)(const Scalar*, Scalar*, Scalar*, Scalar*);
+  // Unrolled Bézout and determinant; nullptr for chains whose matrix is built at each v.
+  void (*bezout)(const Scalar*, const Scalar*, Scalar*, Scalar*);
+  void (*determinant)(const Scalar*, Scalar*, Scalar*);
 };
 
 // Capacities of fixed-size scratch arrays: every generated chain fits, and so does a reduced-degree
 // determinant (its degree never exceeds the generated one's bound).
 struct Capacity {
   static constexpr int kInputs = generated::kMaxInputs;
+  static constexpr int kScratch = generated::kMaxScratch;
   static constexpr int kTerms = generated::kMaxTerms;
   static constexpr int kSize = generated::kMaxSize;
   static constexpr int kEntryDegree = generated::kMaxEntryDegree;

@@ -18,6 +18,7 @@ struct TupleState {
   Vec3<double> center;
   double scale = 1;
   Scalar in[Capacity::kInputs];
+  Scalar scratch[Capacity::kScratch + 1];
   Scalar a[Capacity::kTerms], b[Capacity::kTerms];
   Scalar r[Capacity::kSize * Capacity::kSize * (Capacity::kEntryDegree + 1)];
   Scalar det[Capacity::kReducedDetDegree + 1];

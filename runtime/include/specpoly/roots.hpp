@@ -3,8 +3,8 @@
 //
 // Between consecutive roots of p' the polynomial p is monotonic, so a sign change brackets its
 // only root there; the roots of p' come from p'' the same way, down to a closed-form linear or
-// quadratic. Each bracketed root is polished by safeguarded Newton-type steps with a bisection
-// fallback, which keeps convergence guaranteed.
+// quadratic. Each bracketed root is polished by safeguarded Newton steps (with Halley's
+// curvature correction) that fall back to bisection, which keeps convergence guaranteed.
 //
 // One refinement over the plain scheme roughly halves the work: the recursion steps two
 // derivative orders at a time. Between consecutive roots of p'' the polynomial p is convex or
@@ -14,7 +14,10 @@
 // none. Only the remaining pieces solve p' = 0 for the extremum, on which p' is monotonic.
 //
 // Header-only, no heap, no exceptions. Math calls are unqualified (after `using std::...`) so that
-// a user-defined Scalar can supply them through argument-dependent lookup.
+// a user-defined Scalar can supply them through argument-dependent lookup. Levels up to degree
+// kFixedMax run with their degree known at compile time (unrolled evaluation); higher degrees
+// take a runtime-degree path, so that large MaxDegree costs neither compile time nor code size.
+// Scratch is about 13 (MaxDegree + 1) Scalars of stack.
 #pragma once
 
 #include <array>
@@ -49,6 +52,9 @@ inline void eval_poly_deriv(const Scalar* c, int degree, Scalar x, Scalar& p, Sc
 }
 
 namespace detail {
+
+// Levels of degree up to this run with the degree known at compile time.
+constexpr int kFixedMax = 16;
 
 template <typename Scalar>
 struct RootLimits {
@@ -95,6 +101,28 @@ inline Scalar estrin(const Scalar* c, const Scalar* pw) {
   }
 }
 
+// A point at which to evaluate p and its derivatives: at compile-time degree N by Estrin, with
+// the powers of x shared, or at runtime degree (N == 0) by Horner.
+template <int N, typename Scalar>
+struct At {
+  Powers<N, Scalar> pw;
+  explicit At(Scalar x) : pw(x) {}
+  template <int D>
+  Scalar eval(const Scalar* c, int) const {
+    return estrin<D>(c, pw.pw);
+  }
+};
+
+template <typename Scalar>
+struct At<0, Scalar> {
+  Scalar x;
+  explicit At(Scalar x0) : x(x0) {}
+  template <int D>
+  Scalar eval(const Scalar* c, int degree) const {
+    return eval_poly(c, degree, x);
+  }
+};
+
 // (i + k)! / i!, the factor of c[i + k] in the k-th derivative, from a table built at compile
 // time.
 template <int MaxDegree>
@@ -134,37 +162,47 @@ inline Scalar eval_abs_poly(const Scalar* c, int degree, Scalar ax) {
 
 // Collects roots in ascending order. Dropping near-duplicates here is what turns an exact zero
 // at a piece boundary, found from both sides, into a single report. The capacity check keeps
-// degenerate input from ever writing past the caller's buffer. Tangential roots without a sign
-// change are weak: the tangency band can hold more of them than a degree-cap buffer has room
-// for next to the sign changes, so a full buffer gives up a weak root for a sign change.
+// degenerate input from ever writing past the caller's buffer. Rounding noise near clustered or
+// tangential roots can produce more candidates than the degree allows; then the least certain
+// one gives way, so that noise never crowds out a clear root elsewhere. Certainty of a sign
+// change is the smaller |p| of its bracket ends; exact zeros are certain, tangencies least so.
 template <typename Scalar>
 struct RootSink {
   Scalar* out;
+  Scalar* certainty;  // room for cap entries
   int cap;
   Scalar xtol;
   int count;
-  unsigned long long weak;  // bit i: out[i] is weak
 
-  void push(Scalar r, bool is_weak = false) {
+  static Scalar sure() { return std::numeric_limits<Scalar>::max(); }
+  static Scalar of_sign_change(Scalar fa, Scalar fb) {
+    using std::abs;
+    return abs(fa) < abs(fb) ? abs(fa) : abs(fb);
+  }
+
+  void push(Scalar r, Scalar cert) {
     if (count > 0 && r - out[count - 1] < xtol) {
-      if (!is_weak) weak &= ~(1ull << (count - 1));
+      if (cert > certainty[count - 1]) certainty[count - 1] = cert;
       return;
     }
     if (count < cap) {
-      if (is_weak) weak |= 1ull << count;
-      out[count++] = r;
+      out[count] = r;
+      certainty[count++] = cert;
       return;
     }
-    if (!is_weak && weak != 0) evict_weak(r);
+    evict(r, cert);
   }
 
-  void evict_weak(Scalar r) {
-    int w = count - 1;
-    while (!((weak >> w) & 1ull)) --w;
-    for (int i = w; i + 1 < count; ++i) out[i] = out[i + 1];
-    const unsigned long long below = (1ull << w) - 1;
-    weak = (weak & below) | ((weak >> 1) & ~below);
-    out[count - 1] = r;
+  void evict(Scalar r, Scalar cert) {
+    int w = 0;
+    for (int i = 1; i < count; ++i) w = certainty[i] < certainty[w] ? i : w;
+    if (!(certainty[w] < cert)) return;
+    for (int i = w; i + 1 < count; ++i) {
+      out[i] = out[i + 1];
+      certainty[i] = certainty[i + 1];
+    }
+    out[count - 1] = r;  // r is above all kept roots, so the order holds
+    certainty[count - 1] = cert;
   }
 };
 
@@ -201,18 +239,19 @@ struct Tolerances {
 // defined to about sqrt(eps)), which would otherwise be reported twice at noise-determined
 // places.
 template <typename Scalar>
-inline void report_extremum(Scalar xc, Scalar fc, bool in_band, bool has_l, Scalar rl, bool has_r,
-                            Scalar rr, Scalar merge_dist, RootSink<Scalar>& sink) {
+inline void report_extremum(Scalar xc, Scalar fa, Scalar fc, Scalar fb, bool in_band, bool has_l,
+                            Scalar rl, bool has_r, Scalar rr, Scalar merge_dist,
+                            RootSink<Scalar>& sink) {
   if (fc == Scalar(0)) {
-    sink.push(xc);
+    sink.push(xc, sink.sure());
     return;
   }
   if (in_band && (!has_l || xc - rl <= merge_dist) && (!has_r || rr - xc <= merge_dist)) {
-    sink.push(xc, !has_l && !has_r);
+    sink.push(xc, has_l || has_r ? Scalar(0) : Scalar(-1));
     return;
   }
-  if (has_l) sink.push(rl);
-  if (has_r) sink.push(rr);
+  if (has_l) sink.push(rl, sink.of_sign_change(fa, fc));
+  if (has_r) sink.push(rr, sink.of_sign_change(fc, fb));
 }
 
 // Whether the extremum value fx at x is in the tangency band; `bound` >= touch * scale anywhere
@@ -226,16 +265,17 @@ inline bool in_touch_band(const Scalar* c, int degree, Scalar x, Scalar fx, Scal
   return afx <= bound && afx <= touch * eval_abs_poly(c, degree, abs(x));
 }
 
-// Root of p (degree N, derivatives dc and d2c) in (a, b) given f(a), f(b) of strictly opposite
-// signs, starting at x0. Safeguarded in the style of rtsafe: a step that leaves the bracket, or
-// that is not at least halving the step of two iterations ago, is replaced by bisection, so the
-// bracket keeps shrinking geometrically. The step is Newton's with Halley's curvature
-// correction: p'' costs an evaluation that runs in parallel with p and p', and cubic convergence
-// saves about one latency-bound iteration per root.
-template <int N, typename Scalar>
+// Root of p (degree N, or deg at runtime when N == 0; derivatives dc, d2c, d3c) in (a, b) given
+// f(a), f(b) of strictly opposite signs, starting at x0. With kScaled, the rows hold derivatives
+// divided by constants, and m[j] restores the j-th one. Safeguarded in the style of rtsafe: a
+// step that leaves the bracket, or that is not at least halving the step of two iterations ago,
+// is replaced by bisection, so the bracket keeps shrinking geometrically. The step is Newton's
+// with Halley's curvature correction: p'' costs an evaluation that runs in parallel with p and p',
+// and cubic convergence saves about one latency-bound iteration per root.
+template <int N, bool kScaled, typename Scalar>
 inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2c,
-                             const Scalar* d3c, Scalar a, Scalar b, Scalar fa, Scalar x0,
-                             Scalar tol) {
+                             const Scalar* d3c, const Scalar* m, int deg, Scalar a, Scalar b,
+                             Scalar fa, Scalar x0, Scalar tol) {
   using std::abs;
   const Scalar half(0.5);
   const bool rising = fa < Scalar(0);
@@ -243,17 +283,31 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
   Scalar step_old = b - a;
   Scalar step = step_old;
   bool was_halley = false;
+  // Predicting convergence from the derivatives right after a step (see below) costs an
+  // evaluation of p''' per iteration. It pays off only when a single step from a start good to
+  // a few 1e-3 can already land within tol, i.e. for tol above about 1e-7 (relative).
+  const Scalar span = abs(a) > abs(b) ? abs(a) : abs(b);
+  const bool analytic = tol >= Scalar(1e-7) * (span > Scalar(1) ? span : Scalar(1));
   for (int it = 0; it < RootLimits<Scalar>::kMaxIter; ++it) {
-    const Powers<N, Scalar> pw(x);
-    const Scalar f = estrin<N>(c, pw.pw);
-    const Scalar df = estrin<N - 1>(dc, pw.pw);
-    const Scalar d2f = estrin<N - 2>(d2c, pw.pw);
-    const Scalar d3f = estrin<N - 3>(d3c, pw.pw);
+    const At<N, Scalar> at(x);
+    const Scalar f = at.template eval<N>(c, deg);
+    Scalar df = at.template eval<N - 1>(dc, deg - 1);
+    Scalar d2f = at.template eval<N - 2>(d2c, deg - 2);
+    if constexpr (kScaled) {
+      df *= m[1];
+      d2f *= m[2];
+    }
     if (f == Scalar(0)) return x;
     const bool below = (f < Scalar(0)) == rising;
     a = below ? x : a;
     b = below ? b : x;
-    const Scalar dx = f * df / (df * df - half * f * d2f);
+    // Halley's step is Newton's times 1 / (1 - f f'' / 2 f'^2). Where f f'' rivals f'^2, near a
+    // stationary point of p, it heads for that point instead of the root, with steps small
+    // enough to pass for convergence; Newton's step is then large and gets bisected instead.
+    const Scalar ff2 = half * f * d2f;
+    const Scalar df2 = df * df;
+    const bool halley = abs(ff2) <= half * df2;
+    const Scalar dx = halley ? f * df / (df2 - ff2) : f / df;
     const Scalar adx = abs(dx);
     // Tested before the bracket check: a converged iterate usually sits on a bracket end, where
     // even a sub-ulp step would look like it leaves the bracket and trigger useless bisection.
@@ -268,16 +322,22 @@ inline Scalar bracketed_root(const Scalar* c, const Scalar* dc, const Scalar* d2
       was_halley = false;
     } else {
       // Halley's error goes as C e^3 with C = (p''/2p')^2 - p'''/6p'; once the predicted error
-      // after this step is below tol, the confirming evaluation can be skipped. C from the
-      // derivatives, which costs one more parallel evaluation, allows this right after the
-      // first step; the observed ratio |s_k|^4 / |s_{k-1}|^3 covers the case that it misjudges.
-      // Both are multiplied out to keep divisions off the critical path.
-      const Scalar cn = Scalar(0.25) * d2f * d2f - d3f * df * Scalar(1.0 / 6.0);
-      if (Scalar(2) * abs(cn) * adx * adx * adx <= tol * df * df) return xn;
-      if (was_halley && adx * adx * adx * adx <= tol * abs(step * step * step)) return xn;
+      // after this step is below tol, the confirming evaluation can be skipped. The observed
+      // ratio |s_k|^4 / |s_{k-1}|^3 estimates C from the second step on; computing C from the
+      // derivatives allows it right after the first. Both are multiplied out to keep divisions
+      // off the critical path.
+      if (halley && analytic) {
+        Scalar d3f = at.template eval<N - 3>(d3c, deg - 3);
+        if constexpr (kScaled) d3f *= m[3];
+        const Scalar cn = Scalar(0.25) * d2f * d2f - d3f * df * Scalar(1.0 / 6.0);
+        if (Scalar(2) * abs(cn) * adx * adx * adx <= tol * df2) return xn;
+      }
+      if (halley && was_halley && adx * adx * adx * adx <= tol * abs(step * step * step)) {
+        return xn;
+      }
       step_old = step;
       step = dx;
-      was_halley = true;
+      was_halley = halley;
     }
     x = xn;
   }
@@ -315,10 +375,11 @@ inline Scalar inverse_hermite_start(Scalar a, Scalar b, Scalar fa, Scalar fb, Sc
 }
 
 // Start for the root of p between its extremum xc (value fc, p''(xc) = f2c) and the end e (value
-// fe, slope ge), where p is monotonic. Near an extremum x - xc is a smooth function of
-// w = sqrt((p(x) - fc) / alpha), alpha = p''(xc) / 2, even though it is not one of p(x); cubic
-// Hermite interpolation of x(w) between w = 0 (slope 1) and the end, evaluated at the w of the
-// root, is accurate to a few digits where a tangent or a secant start is poor.
+// fe, slope ge), where p is monotonic. Near an extremum, x - xc is a smooth function of
+// w = sqrt((p(x) - fc) / alpha), alpha = p''(xc) / 2, while as a function of p(x) it has an
+// infinite slope at xc; cubic Hermite interpolation of x(w) between w = 0 (slope 1) and the end,
+// evaluated at the w of the root, is accurate to a few digits where a tangent or a secant start
+// is poor.
 template <typename Scalar>
 inline Scalar extremum_side_start(Scalar xc, Scalar fc, Scalar f2c, Scalar e, Scalar fe,
                                   Scalar ge) {
@@ -355,8 +416,6 @@ inline Scalar flat_start(Scalar a, Scalar b, Scalar ga, Scalar gb, bool flat_a, 
   return a + (b - a) * s;
 }
 
-// Closed-form roots of q0 + q1 x + q2 x^2 (q2 != 0) in [lo, hi], with the extremum rules of
-// report_extremum at the vertex.
 // sum |q_i| max(|lo|, |hi|)^i.
 template <typename Scalar>
 inline Scalar big_bound(const Scalar* q, Scalar lo, Scalar hi) {
@@ -365,12 +424,15 @@ inline Scalar big_bound(const Scalar* q, Scalar lo, Scalar hi) {
   return eval_abs_poly(q, 2, r);
 }
 
+// Closed-form roots of q0 + q1 x + q2 x^2 (q2 != 0) in [lo, hi], with the extremum rules of
+// report_extremum at the vertex.
 template <typename Scalar>
 inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Tolerances<Scalar>& tol,
                            Scalar* out) {
   using std::abs;
   using std::sqrt;
-  RootSink<Scalar> sink{out, 2, tol.xtol, 0, 0};
+  Scalar certainty[2];
+  RootSink<Scalar> sink{out, certainty, 2, tol.xtol, 0};
   const Scalar flo = tol.end_value(lo, eval_poly(q, 2, lo));
   const Scalar fhi = tol.end_value(hi, eval_poly(q, 2, hi));
   // Adding same-signed terms avoids the cancellation of the textbook formula. A sign change can
@@ -389,47 +451,56 @@ inline int quadratic_roots(const Scalar* q, Scalar lo, Scalar hi, const Toleranc
   // Sign changes decide which roots exist; the formulas only place them, clamped to the piece so
   // that rounding cannot drop a root that the signs prove.
   auto clamp = [](Scalar x, Scalar l, Scalar h) { return x < l ? l : (x > h ? h : x); };
-  if (flo == Scalar(0)) sink.push(lo);
+  if (flo == Scalar(0)) sink.push(lo, sink.sure());
   if (xv > lo && xv < hi) {
     const Scalar fv = eval_poly(q, 2, xv);
     const bool in_band = in_touch_band(q, 2, xv, fv, tol.touch, tol.touch * big_bound(q, lo, hi));
-    report_extremum(xv, fv, in_band, opposite(flo, fv), clamp(r0, lo, xv), opposite(fv, fhi),
-                    clamp(r1, xv, hi), tol.merge_dist, sink);
+    report_extremum(xv, flo, fv, fhi, in_band, opposite(flo, fv), clamp(r0, lo, xv),
+                    opposite(fv, fhi), clamp(r1, xv, hi), tol.merge_dist, sink);
   } else if (opposite(flo, fhi)) {
     // Monotonic on [lo, hi]: the vertex is outside, so is one of the two roots.
-    sink.push(clamp(xv <= lo ? r1 : r0, lo, hi));
+    sink.push(clamp(xv <= lo ? r1 : r0, lo, hi), sink.of_sign_change(flo, fhi));
   }
-  if (fhi == Scalar(0)) sink.push(hi);
+  if (fhi == Scalar(0)) sink.push(hi, sink.sure());
   return sink.count;
 }
 
 template <typename Scalar>
 struct LevelArgs {
-  const Scalar* c;     // p, degree N >= 3
-  const Scalar* dc;    // p'
-  const Scalar* d2c;   // p''
-  const Scalar* d3c;   // p'''
-  const Scalar* d4c;   // p'''', zero for N = 3
+  // Rows of one level: p (degree deg >= 3) and its first four derivatives, the fourth being zero
+  // for a cubic. Scaled rows hold each derivative divided by a constant; dm[j] turns row j into
+  // the j-th derivative of row 0, em[j] row j + 1 into the j-th derivative of row 1.
+  const Scalar* c;
+  const Scalar* dc;
+  const Scalar* d2c;
+  const Scalar* d3c;
+  const Scalar* d4c;
+  Scalar dm[4];
+  Scalar em[4];
   const Scalar* infl;  // ascending roots of p'' in [lo, hi]
   int m;               // how many
   Scalar lo, hi;
   Tolerances<Scalar> tol;
   Scalar touch_bound;  // >= touch * sum |c_i| |x|^i anywhere on [lo, hi]
-  Scalar* out;         // room for N roots
+  Scalar noise;        // >= the rounding error of p and p' anywhere on [lo, hi]
+  Scalar* out;         // room for deg roots
 };
 
 // Roots of p on [a, b], a piece between consecutive roots of p'' (or lo, hi), given p and p' at
 // its ends. flat_a / flat_b: the end is a root of p'', i.e. p' is flat there.
-template <int N, typename Scalar>
-inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar fa, Scalar fb,
-                        Scalar ga, Scalar gb, bool flat_a, bool flat_b, RootSink<Scalar>& sink) {
+template <int N, bool kScaled, typename Scalar>
+inline void piece_roots(const LevelArgs<Scalar>& g, int deg, Scalar a, Scalar b, Scalar fa,
+                        Scalar fb, Scalar ga, Scalar gb, bool flat_a, bool flat_b,
+                        RootSink<Scalar>& sink) {
   using std::abs;
+  constexpr int kExt = N > 0 ? N - 1 : 0;
   const Scalar rtol = g.tol.rtol;
   if (!opposite(ga, gb)) {
     // p' keeps its sign: p is monotonic, with a root exactly when the ends disagree in sign.
     if (opposite(fa, fb)) {
       const Scalar x0 = inverse_hermite_start(a, b, fa, fb, ga, gb, gb > ga);
-      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, a, b, fa, x0, rtol));
+      sink.push(bracketed_root<N, kScaled>(g.c, g.dc, g.d2c, g.d3c, g.dm, deg, a, b, fa, x0, rtol),
+                sink.of_sign_change(fa, fb));
     }
     return;
   }
@@ -441,9 +512,15 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
   if (sfa > Scalar(0) && sfb > Scalar(0)) {
     // Tangents at the ends lie below a convex function, so their intersection bounds the
     // minimum from below; most pieces without roots are rejected here without solving p' = 0.
-    const Scalar xi = (fb - fa + ga * a - gb * b) / (ga - gb);
-    const Scalar lb = fa + ga * (xi - a);
-    need_extremum = (convex ? lb : -lb) <= g.touch_bound;
+    // The bound is a difference of terms that can dwarf it (steep ends far from a shallow
+    // minimum), so it only rejects when it clears its own rounding error and that of the data.
+    const Scalar h = b - a;
+    const Scalar den = ga - gb;
+    const Scalar lb = (ga * fb - gb * fa - ga * gb * h) / den;
+    const Scalar err = Scalar(4) * std::numeric_limits<Scalar>::epsilon() *
+                           (abs(ga * fb) + abs(gb * fa) + abs(ga * gb * h)) / abs(den) +
+                       g.noise;
+    need_extremum = (convex ? lb : -lb) <= g.touch_bound + err;
   } else if (sfa < Scalar(0) && sfb < Scalar(0)) {
     // The minimum is below both ends: no root, and a tangential root only if both are tiny.
     need_extremum = -sfa <= g.touch_bound && -sfb <= g.touch_bound;
@@ -453,7 +530,8 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
     need_extremum = (sfa < Scalar(0) ? -sfa : -sfb) <= g.touch_bound;
     if (!need_extremum) {
       const Scalar x0 = fourier_start(a, b, fa, fb, ga, gb, convex);
-      sink.push(bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, a, b, fa, x0, rtol));
+      sink.push(bracketed_root<N, kScaled>(g.c, g.dc, g.d2c, g.d3c, g.dm, deg, a, b, fa, x0, rtol),
+                sink.of_sign_change(fa, fb));
       return;
     }
   } else {
@@ -462,14 +540,16 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
   if (!need_extremum) return;
 
   const Scalar x0 = flat_start(a, b, ga, gb, flat_a, flat_b);
-  const Scalar xc = bracketed_root<N - 1>(g.dc, g.d2c, g.d3c, g.d4c, a, b, ga, x0, g.tol.ctol);
-  const Powers<N, Scalar> pwc(xc);
-  const Scalar fc = estrin<N>(g.c, pwc.pw);
-  const Scalar f2c = estrin<N - 2>(g.d2c, pwc.pw);
+  const Scalar xc = bracketed_root<kExt, kScaled>(g.dc, g.d2c, g.d3c, g.d4c, g.em, deg - 1, a, b,
+                                                  ga, x0, g.tol.ctol);
+  const At<N, Scalar> at(xc);
+  const Scalar fc = at.template eval<N>(g.c, deg);
+  Scalar f2c = at.template eval<N - 2>(g.d2c, deg - 2);
+  if constexpr (kScaled) f2c *= g.dm[2];
   const bool in_band =
-      g.tol.touch > Scalar(0) && in_touch_band(g.c, N, xc, fc, g.tol.touch, g.touch_bound);
+      g.tol.touch > Scalar(0) && in_touch_band(g.c, deg, xc, fc, g.tol.touch, g.touch_bound);
   if (fc == Scalar(0) || (in_band && !opposite(fa, fc) && !opposite(fc, fb))) {
-    report_extremum(xc, fc, in_band, false, xc, false, xc, g.tol.merge_dist, sink);
+    report_extremum(xc, fa, fc, fb, in_band, false, xc, false, xc, g.tol.merge_dist, sink);
     return;
   }
   // Both halves are monotonic, with p' = 0 at xc.
@@ -479,28 +559,30 @@ inline void piece_roots(const LevelArgs<Scalar>& g, Scalar a, Scalar b, Scalar f
   Scalar rr = xc;
   if (has_l) {
     const Scalar s0 = extremum_side_start(xc, fc, f2c, a, fa, ga);
-    rl = bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, a, xc, fa, s0, rtol);
+    rl = bracketed_root<N, kScaled>(g.c, g.dc, g.d2c, g.d3c, g.dm, deg, a, xc, fa, s0, rtol);
   }
   if (has_r) {
     const Scalar s1 = extremum_side_start(xc, fc, f2c, b, fb, gb);
-    rr = bracketed_root<N>(g.c, g.dc, g.d2c, g.d3c, xc, b, fc, s1, rtol);
+    rr = bracketed_root<N, kScaled>(g.c, g.dc, g.d2c, g.d3c, g.dm, deg, xc, b, fc, s1, rtol);
   }
-  report_extremum(xc, fc, in_band, has_l, rl, has_r, rr, g.tol.merge_dist, sink);
+  report_extremum(xc, fa, fc, fb, in_band, has_l, rl, has_r, rr, g.tol.merge_dist, sink);
 }
 
-// Roots of a degree-N (N >= 3) level in [lo, hi] from the roots of its second derivative.
-template <int N, typename Scalar>
-inline int level_roots(const LevelArgs<Scalar>& g) {
+// Roots of a level of degree deg >= 3 (N: the same at compile time, or 0) in [lo, hi] from the
+// roots of its second derivative. kCap bounds deg.
+template <int N, int kCap, bool kScaled, typename Scalar>
+inline int level_roots(const LevelArgs<Scalar>& g, int deg) {
   const int m = g.m;
-  Scalar xs[N];  // m <= N - 2 inflection points plus lo and hi
-  Scalar fs[N];
-  Scalar gs[N];
+  Scalar xs[kCap];  // m <= deg - 2 inflection points plus lo and hi
+  Scalar fs[kCap];
+  Scalar gs[kCap];
   // All values first: they are independent, so their latencies overlap.
   auto eval_at = [&](int j, Scalar x) {
-    const Powers<N, Scalar> pw(x);
+    const At<N, Scalar> at(x);
     xs[j] = x;
-    fs[j] = estrin<N>(g.c, pw.pw);
-    gs[j] = estrin<N - 1>(g.dc, pw.pw);
+    fs[j] = at.template eval<N>(g.c, deg);
+    gs[j] = at.template eval<N - 1>(g.dc, deg - 1);
+    if constexpr (kScaled) gs[j] *= g.dm[1];
   };
   eval_at(0, g.lo);
   for (int j = 0; j < m; ++j) eval_at(j + 1, g.infl[j]);
@@ -508,28 +590,39 @@ inline int level_roots(const LevelArgs<Scalar>& g) {
   fs[0] = g.tol.end_value(g.lo, fs[0]);
   fs[m + 1] = g.tol.end_value(g.hi, fs[m + 1]);
 
-  RootSink<Scalar> sink{g.out, N, g.tol.xtol, 0, 0};
-  if (fs[0] == Scalar(0)) sink.push(xs[0]);
+  Scalar certainty[kCap];
+  RootSink<Scalar> sink{g.out, certainty, deg, g.tol.xtol, 0};
+  if (fs[0] == Scalar(0)) sink.push(xs[0], sink.sure());
   for (int j = 0; j <= m; ++j) {
-    piece_roots<N>(g, xs[j], xs[j + 1], fs[j], fs[j + 1], gs[j], gs[j + 1], j > 0, j < m, sink);
-    if (fs[j + 1] == Scalar(0)) sink.push(xs[j + 1]);
+    piece_roots<N, kScaled>(g, deg, xs[j], xs[j + 1], fs[j], fs[j + 1], gs[j], gs[j + 1], j > 0,
+                            j < m, sink);
+    if (fs[j + 1] == Scalar(0)) sink.push(xs[j + 1], sink.sure());
   }
   return sink.count;
 }
 
-// Runtime degree -> compile-time degree, so that every level runs fully unrolled evaluations.
-template <int N, typename Scalar>
+// Runtime degree -> compile-time degree, for the levels of the fixed path.
+template <int N, bool kScaled, typename Scalar>
 struct LevelDispatch {
   static int run(int degree, const LevelArgs<Scalar>& g) {
-    if (degree == N) return level_roots<N>(g);
-    return LevelDispatch<N - 1, Scalar>::run(degree, g);
+    if (degree == N) return level_roots<N, N, kScaled>(g, N);
+    return LevelDispatch<N - 1, kScaled, Scalar>::run(degree, g);
   }
 };
 
-template <typename Scalar>
-struct LevelDispatch<2, Scalar> {
+template <bool kScaled, typename Scalar>
+struct LevelDispatch<2, kScaled, Scalar> {
   static int run(int, const LevelArgs<Scalar>&) { return 0; }
 };
+
+template <int MaxDegree, bool kScaled, typename Scalar>
+inline int run_level(int degree, const LevelArgs<Scalar>& g) {
+  constexpr int kTop = MaxDegree < 3 ? 2 : (MaxDegree < kFixedMax ? MaxDegree : kFixedMax);
+  if constexpr (MaxDegree > kFixedMax) {
+    if (degree > kFixedMax) return level_roots<0, MaxDegree, kScaled>(g, degree);
+  }
+  return LevelDispatch<kTop, kScaled, Scalar>::run(degree, g);
+}
 
 }  // namespace detail
 
@@ -541,15 +634,18 @@ struct LevelDispatch<2, Scalar> {
 // change next to them (tangential roots). Where such an extremum does have sign changes next to
 // it and their roots lie within 4 sqrt(eps) max(1, |lo|, |hi|) of it, they are a double root
 // split by rounding noise, and x* is reported once in their place.
-// Roots closer than xtol are reported once. Leading coefficients below 8 eps max|c_i| are
-// dropped. Returns 0 for the zero polynomial, for non-finite coefficients, for NaN bounds, and
-// when the effective degree exceeds MaxDegree. Infinite bounds are clipped to the Cauchy root
-// bound. xtol <= 0 selects 4 eps max(1, |lo|, |hi|); touch_tol < 0 selects 64 eps.
+// Roots closer than xtol are reported once. Should rounding noise at clustered roots produce more
+// candidates than `degree`, the least certain ones (smallest |p| at their bracket ends,
+// tangencies first) are dropped. Leading coefficients below 8 eps max|c_i| are dropped.
+// Returns 0 for the zero polynomial, for non-finite coefficients, for NaN bounds, and when the
+// effective degree exceeds MaxDegree. Infinite bounds are clipped to the Cauchy root bound.
+// xtol <= 0 selects 4 eps max(1, |lo|, |hi|); touch_tol < 0 selects 64 eps.
 template <int MaxDegree, typename Scalar>
 int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
                Scalar xtol = Scalar(0), Scalar touch_tol = Scalar(-1)) {
-  static_assert(MaxDegree >= 1 && MaxDegree <= 64, "MaxDegree must be in [1, 64]");
+  static_assert(MaxDegree >= 1, "MaxDegree must be at least 1");
   using std::abs;
+  using std::cbrt;
   using std::sqrt;
   const Scalar eps = std::numeric_limits<Scalar>::epsilon();
   const Scalar big = std::numeric_limits<Scalar>::max();
@@ -569,26 +665,22 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   while (n > 0 && abs(c[n]) < trim) --n;
   if (n == 0 || n > MaxDegree) return 0;
 
-  // d[k] holds the k-th derivative of p / max|c|. Normalizing keeps float evaluations away from
-  // overflow and underflow whatever the caller's units; roots are unchanged by the scaling.
-  // One row beyond p^(n) holds zero: the p'''' that a cubic level's extremum search reads.
-  std::array<std::array<Scalar, MaxDegree + 1>, MaxDegree + 2> d;
+  // p / max|c|: normalizing keeps float evaluations away from overflow and underflow whatever
+  // the caller's units; roots are unchanged by the scaling.
+  std::array<Scalar, MaxDegree + 1> p;
   {
     const Scalar inv = Scalar(1) / cmax;
     if (inv <= big) {
-      for (int i = 0; i <= n; ++i) d[0][i] = c[i] * inv;
+      for (int i = 0; i <= n; ++i) p[i] = c[i] * inv;
     } else {
-      for (int i = 0; i <= n; ++i) d[0][i] = c[i] / cmax;
+      for (int i = 0; i <= n; ++i) p[i] = c[i] / cmax;
     }
   }
 
   if (!(abs(lo) <= big) || !(abs(hi) <= big)) {
     Scalar b(0);
-    for (int i = 0; i < n; ++i) {
-      const Scalar a = abs(d[0][i]);
-      if (a > b) b = a;
-    }
-    b = Scalar(1) + b / abs(d[0][n]);
+    for (int i = 0; i < n; ++i) b = abs(p[i]) > b ? abs(p[i]) : b;
+    b = Scalar(1) + b / abs(p[n]);
     if (lo < -b) lo = -b;
     if (hi > b) hi = b;
     if (!(lo <= hi)) return 0;
@@ -604,16 +696,17 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   // so delta ~ sqrt(eps) / 16 keeps that far below the rounding noise. The levels below only
   // supply inflection points, whose errors change the convexity of p in a sliver of width delta,
   // i.e. p by O(p''' delta^3): cbrt(eps) / 64 is enough there, and saves Newton steps.
-  using std::cbrt;
   Scalar ctol = sqrt(eps) * rmax * Scalar(0.0625);
   if (ctol < xtol) ctol = xtol;
-  Scalar itol = cbrt(eps) * rmax * Scalar(0.125);
+  Scalar itol = cbrt(eps) * rmax * Scalar(0.015625);
   if (itol < ctol) itol = ctol;
   // Rounding noise of size eps * scale splits a double root into two about sqrt(eps) apart.
   const Scalar merge_dist = Scalar(4) * sqrt(eps) * rmax;
-  // rmax^n sum |c_i| bounds the scale on [lo, hi], for cheap tests before the exact one.
-  Scalar bound(0);
-  for (int i = n; i >= 0; --i) bound = bound * rmax + abs(d[0][i]);
+  // (n + 1) rmax^n >= sum |p_i| |x|^i on [lo, hi], since max |p_i| = 1: for cheap tests before
+  // an exact one.
+  Scalar rpow_n(1);
+  for (int i = 0; i < n; ++i) rpow_n *= rmax;
+  const Scalar bound = Scalar(n + 1) * rpow_n;
   // A caller's exact zero differs from the value inside by rounding only: both evaluations err
   // by at most about 2 (degree + 1) eps scale.
   const Scalar zero_bound = Scalar(4 * (degree + 1)) * eps * bound;
@@ -623,27 +716,85 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
                                              Scalar(0), nullptr, 0,    Scalar(0)};
 
   if (n == 1) {
-    detail::RootSink<Scalar> sink{roots, 1, xtol, 0, 0};
-    const Scalar flo = final_tol.end_value(lo, eval_poly(d[0].data(), 1, lo));
-    const Scalar fhi = final_tol.end_value(hi, eval_poly(d[0].data(), 1, hi));
-    if (flo == Scalar(0)) sink.push(lo);
+    Scalar certainty[1];
+    detail::RootSink<Scalar> sink{roots, certainty, 1, xtol, 0};
+    const Scalar flo = final_tol.end_value(lo, eval_poly(p.data(), 1, lo));
+    const Scalar fhi = final_tol.end_value(hi, eval_poly(p.data(), 1, hi));
+    if (flo == Scalar(0)) sink.push(lo, sink.sure());
     if (detail::opposite(flo, fhi)) {
-      Scalar r = -d[0][0] / d[0][1];
+      Scalar r = -p[0] / p[1];
       r = r < lo ? lo : (r > hi ? hi : r);
-      sink.push(r);
+      sink.push(r, sink.of_sign_change(flo, fhi));
     }
-    if (fhi == Scalar(0)) sink.push(hi);
+    if (fhi == Scalar(0)) sink.push(hi, sink.sure());
     return sink.count;
   }
-  if (n == 2) return detail::quadratic_roots(d[0].data(), lo, hi, final_tol, roots);
+  if (n == 2) return detail::quadratic_roots(p.data(), lo, hi, final_tol, roots);
 
-  // From p directly rather than from the previous row: no dependency chain through memory, and
-  // one rounding per coefficient.
-  for (int k = 1; k <= n; ++k) {
-    for (int i = 0; i <= n - k; ++i)
-      d[k][i] = d[0][i + k] * detail::falling<MaxDegree, Scalar>(i, k);
+  // Derivative rows. Up to degree kFixedMax they are the derivatives themselves, all built up
+  // front from p (directly, not from the previous row: no dependency chain through memory, and
+  // one rounding per coefficient). Above, row r holds p^(r) / r!, whose coefficients are
+  // binomial multiples of those of p and so grow like 2^n rather than n!, which would overflow
+  // float by degree 35; and only a ring of six rows is kept, built when first needed, which is
+  // what the levels in flight use: level k reads rows k..k+4, the next level k-2..k+2. Row
+  // n + 1 is zero (the p'''' of a cubic level).
+  constexpr int kSmall = MaxDegree < detail::kFixedMax ? MaxDegree : detail::kFixedMax;
+  constexpr int kSlots = 6;
+  const bool scaled = n > detail::kFixedMax;
+  std::array<std::array<Scalar, kSmall + 1>, kSmall + 2> table;
+  std::array<Scalar, kSmall + 2> table_sum;
+  constexpr int kRing = MaxDegree > detail::kFixedMax ? kSlots : 1;
+  std::array<std::array<Scalar, MaxDegree + 1>, kRing> ring;
+  int slot_row[kSlots] = {-1, -1, -1, -1, -1, -1};
+  Scalar slot_sum[kSlots];
+  Scalar p_sum(0);
+  for (int i = 0; i <= n; ++i) p_sum += abs(p[i]);
+  if (!scaled) {
+    for (int r = 1; r <= n; ++r) {
+      Scalar sum(0);
+      for (int i = 0; i <= n - r; ++i) {
+        table[r][i] = p[i + r] * detail::falling<kSmall, Scalar>(i, r);
+        sum += abs(table[r][i]);
+      }
+      table_sum[r] = sum;
+    }
+    table[n + 1][0] = Scalar(0);
+    table_sum[n + 1] = Scalar(0);
   }
-  d[n + 1][0] = Scalar(0);
+  auto ring_row = [&](int r) -> const Scalar* {
+    const int s = r % kRing;
+    if (slot_row[s] != r) {
+      Scalar* q = ring[s].data();
+      Scalar sum(0);
+      Scalar binom(1);  // C(i + r, r)
+      for (int i = 0; i <= n - r; ++i) {
+        q[i] = p[i + r] * binom;
+        sum += abs(q[i]);
+        binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
+      }
+      if (r > n) q[0] = Scalar(0);
+      slot_row[s] = r;
+      slot_sum[s] = sum;
+    }
+    return ring[s].data();
+  };
+  auto row = [&](int r) -> const Scalar* {
+    if (r == 0) return p.data();
+    if constexpr (MaxDegree > detail::kFixedMax) {
+      if (scaled) return ring_row(r);
+    }
+    return table[r].data();
+  };
+  auto row_sum = [&](int r) {
+    if (r == 0) return p_sum;
+    return scaled ? slot_sum[r % kRing] : table_sum[r];
+  };
+  // Factor turning row k + j into the j-th derivative of row k: (k + j)! / k! when scaled.
+  auto unit = [&](int k, int j) {
+    Scalar u(1);
+    for (int i = 1; i <= j; ++i) u *= Scalar(k + i);
+    return u;
+  };
 
   // The levels solved are p^(k) for k = n-2 or n-1 (closed form), then every second one down to
   // p itself. Roots of one level live in one buffer while the next level writes the other; the
@@ -654,29 +805,56 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   int k = (n % 2 == 0) ? n - 2 : n - 1;
   int m;
   if (k == n - 2) {
-    m = detail::quadratic_roots(d[k].data(), lo, hi, inner_tol, infl);
+    m = detail::quadratic_roots(row(k), lo, hi, inner_tol, infl);
   } else {
     m = 0;
-    const Scalar r = -d[k][0] / d[k][1];
+    const Scalar* q = row(k);
+    const Scalar r = -q[0] / q[1];
     if (r >= lo && r <= hi) infl[m++] = r;
   }
 
+  Scalar rpow(1);  // rmax^deg of the level
+  for (int i = 0; i < n - k; ++i) rpow *= rmax;
   for (k -= 2; k >= 0; k -= 2) {
+    const int deg = n - k;
+    rpow *= rmax * rmax;
     const bool final_level = k == 0;
     Scalar* out = final_level ? roots : next;
-    const detail::LevelArgs<Scalar> args{d[k].data(),
-                                         d[k + 1].data(),
-                                         d[k + 2].data(),
-                                         d[k + 3].data(),
-                                         d[k + 4].data(),
-                                         infl,
-                                         m,
-                                         lo,
-                                         hi,
-                                         final_level ? final_tol : inner_tol,
-                                         final_level ? touch_tol * bound : Scalar(0),
-                                         out};
-    m = detail::LevelDispatch<MaxDegree, Scalar>::run(n - k, args);
+    const Scalar* d4c = row(k + 4);
+    const Scalar* d3c = row(k + 3);
+    const Scalar* d2c = row(k + 2);
+    const Scalar* dc = row(k + 1);
+    const Scalar* c0 = row(k);
+    detail::LevelArgs<Scalar> args{c0,
+                                   dc,
+                                   d2c,
+                                   d3c,
+                                   d4c,
+                                   {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
+                                   {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
+                                   infl,
+                                   m,
+                                   lo,
+                                   hi,
+                                   final_level ? final_tol : inner_tol,
+                                   final_level ? touch_tol * bound : Scalar(0),
+                                   Scalar(0),
+                                   out};
+    if (scaled) {
+      for (int j = 1; j <= 3; ++j) {
+        args.dm[j] = unit(k, j);
+        args.em[j] = unit(k + 1, j);
+      }
+    }
+    // Evaluation error bound of p and p' on [lo, hi]: about 2 (deg + 1) eps times the scale.
+    args.noise =
+        Scalar(2 * (deg + 2)) * eps * rpow * (row_sum(k) + rmax * args.dm[1] * row_sum(k + 1));
+    if constexpr (MaxDegree > detail::kFixedMax) {
+      m = scaled ? detail::run_level<MaxDegree, true>(deg, args)
+                 : detail::run_level<MaxDegree, false>(deg, args);
+    } else {
+      m = detail::run_level<MaxDegree, false>(deg, args);
+    }
     Scalar* tmp = infl;
     infl = next;
     next = tmp;
