@@ -29,14 +29,15 @@ struct Bivariate {
   void evaluate(Scalar u, Scalar v, Scalar& f, Scalar& fu, Scalar& fv, Scalar& scale) const {
     using std::abs;
     Scalar pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1];
-    Scalar row[Capacity::kSize + 1], row_v[Capacity::kSize + 1], row_abs[Capacity::kSize + 1];
+    // Value-initialised: GCC cannot see that du never exceeds the capacity.
+    Scalar row[Capacity::kSize + 1] = {}, row_v[Capacity::kSize + 1] = {},
+           row_abs[Capacity::kSize + 1] = {};
     pv[0] = Scalar(1);
     dpv[0] = Scalar(0);
     for (int j = 1; j <= dv; ++j) {
       dpv[j] = Scalar(j) * pv[j - 1];
       pv[j] = pv[j - 1] * v;
     }
-    for (int i = 0; i <= du; ++i) row[i] = row_v[i] = row_abs[i] = Scalar(0);
     for (int k = 0; k < terms; ++k) {
       const int i = e[k][0], j = e[k][1];
       row[i] += c[k] * pv[j];
