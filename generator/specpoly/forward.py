@@ -105,3 +105,77 @@ def as_batch(cases: list[PlantedCase]) -> tuple[np.ndarray, ...]:
         np.stack([c.triangles for c in cases]),
         np.stack([c.eta for c in cases]),
     )
+
+
+def _triangle_around(rng: np.random.Generator, x: np.ndarray, facing: np.ndarray, spread: float):
+    """A random triangle containing x, roughly facing `facing`, and its barycentrics of x."""
+    while True:
+        tri = random_triangle(rng, spread)
+        p, n = tri
+        g = np.cross(p[1] - p[0], p[2] - p[0])
+        if np.dot(g, facing) < 0:
+            p = p[[0, 2, 1]]
+            n = n[[0, 2, 1]]
+            g = -g
+        # Tilt towards the incoming light so incidence is not grazing.
+        if np.dot(_unit(g), _unit(facing)) < 0.3:
+            continue
+        u, v = rng.uniform(0.05, 0.9, size=2)
+        if u + v > 0.95:
+            continue
+        offset = x - ((1 - u - v) * p[0] + u * p[1] + v * p[2])
+        return np.stack([p + offset, n]), u, v
+
+
+def plant_chain(rng: np.random.Generator, chain: str, normal_spread: float = 0.2) -> PlantedCase:
+    """A random case of any chain with a planted path, traced vertex by vertex.
+
+    Each later triangle is built around a point on the outgoing ray, so the traced path is
+    admissible by construction; every law uses the interpolated shading normal.
+    """
+    while True:
+        first = plant(rng, "R", normal_spread)
+        tris = [first.triangles[0]]
+        uvs = [first.uv[0]]
+        points = [first.start, first.positions[0]]
+        etas = []
+        ok = True
+        for i, letter in enumerate(chain):
+            p, nrm = tris[i]
+            u, v = uvs[i]
+            x = points[-1]
+            n = _unit((1 - u - v) * nrm[0] + u * nrm[1] + v * nrm[2])
+            d_in = _unit(x - points[-2])
+            n_facing = n if np.dot(n, d_in) < 0 else -n
+            g = np.cross(p[1] - p[0], p[2] - p[0])
+            eta = 1.0
+            if letter == "R":
+                d_out = reflect(d_in, n_facing)
+            else:
+                eta = float(rng.uniform(1.2, 1.8))
+                ratio = 1.0 / eta if np.dot(g, points[-2] - x) > 0 else eta
+                d_out = refract(d_in, n_facing, ratio)
+                if d_out is None:
+                    ok = False
+                    break
+            etas.append(eta)
+            side_in = np.dot(g, points[-2] - x)
+            if (side_in * np.dot(g, d_out) > 0) != (letter == "R"):
+                ok = False
+                break
+            nxt = x + d_out * rng.uniform(1.0, 3.0)
+            if i + 1 < len(chain):
+                tri, u2, v2 = _triangle_around(rng, nxt, -d_out, normal_spread)
+                tris.append(tri)
+                uvs.append(np.array([u2, v2]))
+            points.append(nxt)
+        if ok:
+            return PlantedCase(
+                chain=chain,
+                start=points[0],
+                end=points[-1],
+                triangles=np.stack(tris),
+                eta=np.array(etas),
+                positions=np.stack(points[1:-1]),
+                uv=np.stack(uvs),
+            )

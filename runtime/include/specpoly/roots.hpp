@@ -712,7 +712,11 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   const Scalar zero_bound = Scalar(4 * (degree + 1)) * eps * bound;
   const detail::Tolerances<Scalar> final_tol{xtol,       ctol, xtol,   touch_tol,
                                              merge_dist, c,    degree, zero_bound};
-  const detail::Tolerances<Scalar> inner_tol{itol,      itol,    xtol, Scalar(0),
+  // The levels below report extrema within rounding noise of zero as roots too, without merging
+  // anything: an extra split point costs nothing, while a missed sign change of p^(k+2) would
+  // leave a piece of p^(k) that is not convex.
+  const Scalar inner_touch = Scalar(64) * eps;
+  const detail::Tolerances<Scalar> inner_tol{itol,      itol,    xtol, inner_touch,
                                              Scalar(0), nullptr, 0,    Scalar(0)};
 
   if (n == 1) {
@@ -825,21 +829,22 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
     const Scalar* d2c = row(k + 2);
     const Scalar* dc = row(k + 1);
     const Scalar* c0 = row(k);
-    detail::LevelArgs<Scalar> args{c0,
-                                   dc,
-                                   d2c,
-                                   d3c,
-                                   d4c,
-                                   {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
-                                   {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
-                                   infl,
-                                   m,
-                                   lo,
-                                   hi,
-                                   final_level ? final_tol : inner_tol,
-                                   final_level ? touch_tol * bound : Scalar(0),
-                                   Scalar(0),
-                                   out};
+    detail::LevelArgs<Scalar> args{
+        c0,
+        dc,
+        d2c,
+        d3c,
+        d4c,
+        {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
+        {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
+        infl,
+        m,
+        lo,
+        hi,
+        final_level ? final_tol : inner_tol,
+        final_level ? touch_tol * bound : inner_touch * rpow * row_sum(k),
+        Scalar(0),
+        out};
     if (scaled) {
       for (int j = 1; j <= 3; ++j) {
         args.dm[j] = unit(k, j);
