@@ -107,7 +107,9 @@ def as_batch(cases: list[PlantedCase]) -> tuple[np.ndarray, ...]:
     )
 
 
-def _triangle_around(rng: np.random.Generator, x: np.ndarray, facing: np.ndarray, spread: float):
+def _triangle_around(
+    rng: np.random.Generator, x: np.ndarray, facing: np.ndarray, spread: float
+) -> tuple[np.ndarray, float, float]:
     """A random triangle containing x, roughly facing `facing`, and its barycentrics of x."""
     while True:
         tri = random_triangle(rng, spread)
