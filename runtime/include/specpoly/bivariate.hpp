@@ -31,7 +31,7 @@ struct Bivariate {
     Scalar pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1];
     // Value-initialised: GCC cannot see that du never exceeds the capacity.
     Scalar row[Capacity::kSize + 1] = {}, row_v[Capacity::kSize + 1] = {},
-           row_abs[Capacity::kSize + 1] = {};
+                                 row_abs[Capacity::kSize + 1] = {};
     pv[0] = Scalar(1);
     dpv[0] = Scalar(0);
     for (int j = 1; j <= dv; ++j) {
