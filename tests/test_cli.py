@@ -81,6 +81,7 @@ BAD = {
     "short vector": (_bad(start=[0, 1]), None, "query.start: expected a list of 3"),
     "string coordinate": (_bad(end=[0, "a", 1]), None, "query.end[1]: expected a number"),
     "NaN": (None, json.dumps(GOOD).replace("-0.3", "NaN"), "query.start[0]: must be finite"),
+    "huge": (_bad(start=[0, 1e200, 0]), None, "query.start[1]: magnitude 1e+200 is above 1e+100"),
     "Inf": (None, json.dumps(GOOD).replace("0.4", "Infinity"), "query.end[0]: must be finite"),
     "wrong triangle shape": (
         _bad(triangles=_tri(p=[[0, 0, 0], [1, 0, 0]])),
@@ -146,6 +147,12 @@ def test_generate_rejects_unknown_letters():
     result = run_cli("generate", "--chains", "RX", "--out", "/tmp/never-written")
     assert result.returncode == 2
     assert "unknown letter 'X'" in result.stderr
+
+
+def test_generate_refuses_chains_the_runtime_cannot_solve():
+    result = run_cli("generate", "--chains", "R,RR", "--out", "/tmp/never-written")
+    assert result.returncode == 2
+    assert "RR has 2 vertices" in result.stderr
 
 
 def test_demo_prints_paths():

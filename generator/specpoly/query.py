@@ -17,6 +17,8 @@ from .chain import Chain, ChainError
 
 SOLVERS = ("auto", "expand")
 PRECISIONS = ("double", "float")
+# Larger magnitudes overflow the squared lengths and polynomial coefficients in double.
+MAX_MAGNITUDE = 1e100
 FIELDS = {"chain", "start", "end", "triangles", "eta", "solver", "precision", "newton_steps"}
 
 
@@ -44,6 +46,8 @@ def _number(value: Any, where: str) -> float:
         raise QueryError(f"{where}: expected a number, got {json.dumps(value)[:40]}")
     if not math.isfinite(value):
         raise QueryError(f"{where}: must be finite, got {value}")
+    if abs(value) > MAX_MAGNITUDE:
+        raise QueryError(f"{where}: magnitude {abs(value):.3g} is above {MAX_MAGNITUDE:g}")
     return float(value)
 
 

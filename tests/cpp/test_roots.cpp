@@ -108,11 +108,6 @@ std::vector<LD> widened(const std::vector<T>& c) {
   return std::vector<LD>(c.begin(), c.end());
 }
 
-template <typename T>
-T default_xtol(T lo, T hi) {
-  return T(4) * std::numeric_limits<T>::epsilon() * std::max({T(1), std::fabs(lo), std::fabs(hi)});
-}
-
 // Runs the solver and checks what holds for every input: ascending, inside [lo, hi], and no
 // more roots than the degree.
 template <typename T>
@@ -429,6 +424,35 @@ TYPED_TEST(RootsTest, ExplicitTolerances) {
   const std::vector<T> t = rounded<T>(near_touch);
   EXPECT_EQ(solve(t, T(0), T(1)).size(), 2u);
   EXPECT_EQ(solve(t, T(0), T(1), T(0), T(0)).size(), 1u);
+}
+
+// Above degree 16 the solver switches to derivative rows divided by factorials and to
+// evaluation at runtime degree; both must give the same answers.
+TYPED_TEST(RootsTest, HighDegreeRuntimePath) {
+  using T = TypeParam;
+  constexpr int kBig = 64;
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (const int degree : {17, 24, 40, 64}) {
+    int accepted = 0;
+    for (int attempt = 0; attempt < 2000 && accepted < 20; ++attempt) {
+      const int inside = std::min(4, Traits<T>::kMaxInside);
+      const std::vector<LD> in = separated_roots(rng, inside, 0.05, 0.95, 0.1);
+      std::vector<LD> roots = in;
+      for (int i = inside; i < degree; ++i) roots.push_back(-0.3 - 1.5 * u(rng));
+      const std::vector<T> c = rounded<T>(from_roots(roots, 1));
+      const std::vector<LD> cl = widened(c);
+      if (!resolvable<T>(cl, in)) continue;
+      ++accepted;
+      std::vector<T> out(degree);
+      const int n = specpoly::find_roots<kBig, T>(c.data(), degree, T(0), T(1), out.data());
+      ASSERT_EQ(n, inside) << "degree " << degree;
+      for (int i = 0; i < inside; ++i) {
+        EXPECT_NEAR(out[i], in[i], root_tolerance<T>(cl, in[i])) << "degree " << degree;
+      }
+    }
+    EXPECT_GE(accepted, 10) << "too few resolvable draws at degree " << degree;
+  }
 }
 
 // Roots 0.1, 0.2, ..., 1.0. In float most of them are far too ill-conditioned to resolve; the

@@ -734,137 +734,140 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
     return sink.count;
   }
   if (n == 2) return detail::quadratic_roots(p.data(), lo, hi, final_tol, roots);
-
-  // Derivative rows. Up to degree kFixedMax they are the derivatives themselves, all built up
-  // front from p (directly, not from the previous row: no dependency chain through memory, and
-  // one rounding per coefficient). Above, row r holds p^(r) / r!, whose coefficients are
-  // binomial multiples of those of p and so grow like 2^n rather than n!, which would overflow
-  // float by degree 35; and only a ring of six rows is kept, built when first needed, which is
-  // what the levels in flight use: level k reads rows k..k+4, the next level k-2..k+2. Row
-  // n + 1 is zero (the p'''' of a cubic level).
-  constexpr int kSmall = MaxDegree < detail::kFixedMax ? MaxDegree : detail::kFixedMax;
-  constexpr int kSlots = 6;
-  const bool scaled = n > detail::kFixedMax;
-  std::array<std::array<Scalar, kSmall + 1>, kSmall + 2> table;
-  std::array<Scalar, kSmall + 2> table_sum;
-  constexpr int kRing = MaxDegree > detail::kFixedMax ? kSlots : 1;
-  std::array<std::array<Scalar, MaxDegree + 1>, kRing> ring;
-  int slot_row[kSlots] = {-1, -1, -1, -1, -1, -1};
-  Scalar slot_sum[kSlots];
-  Scalar p_sum(0);
-  for (int i = 0; i <= n; ++i) p_sum += abs(p[i]);
-  if (!scaled) {
-    for (int r = 1; r <= n; ++r) {
-      Scalar sum(0);
-      for (int i = 0; i <= n - r; ++i) {
-        table[r][i] = p[i + r] * detail::falling<kSmall, Scalar>(i, r);
-        sum += abs(table[r][i]);
-      }
-      table_sum[r] = sum;
-    }
-    table[n + 1][0] = Scalar(0);
-    table_sum[n + 1] = Scalar(0);
-  }
-  auto ring_row = [&](int r) -> const Scalar* {
-    const int s = r % kRing;
-    if (slot_row[s] != r) {
-      Scalar* q = ring[s].data();
-      Scalar sum(0);
-      Scalar binom(1);  // C(i + r, r)
-      for (int i = 0; i <= n - r; ++i) {
-        q[i] = p[i + r] * binom;
-        sum += abs(q[i]);
-        binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
-      }
-      if (r > n) q[0] = Scalar(0);
-      slot_row[s] = r;
-      slot_sum[s] = sum;
-    }
-    return ring[s].data();
-  };
-  auto row = [&](int r) -> const Scalar* {
-    if (r == 0) return p.data();
-    if constexpr (MaxDegree > detail::kFixedMax) {
-      if (scaled) return ring_row(r);
-    }
-    return table[r].data();
-  };
-  auto row_sum = [&](int r) {
-    if (r == 0) return p_sum;
-    return scaled ? slot_sum[r % kRing] : table_sum[r];
-  };
-  // Factor turning row k + j into the j-th derivative of row k: (k + j)! / k! when scaled.
-  auto unit = [&](int k, int j) {
-    Scalar u(1);
-    for (int i = 1; i <= j; ++i) u *= Scalar(k + i);
-    return u;
-  };
-
-  // The levels solved are p^(k) for k = n-2 or n-1 (closed form), then every second one down to
-  // p itself. Roots of one level live in one buffer while the next level writes the other; the
-  // final level writes straight into the caller's array.
-  std::array<Scalar, MaxDegree> buf_a, buf_b;
-  Scalar* infl = buf_a.data();
-  Scalar* next = buf_b.data();
-  int k = (n % 2 == 0) ? n - 2 : n - 1;
-  int m;
-  if (k == n - 2) {
-    m = detail::quadratic_roots(row(k), lo, hi, inner_tol, infl);
+  if constexpr (MaxDegree < 3) {
+    return 0;  // n <= MaxDegree: handled above
   } else {
-    m = 0;
-    const Scalar* q = row(k);
-    const Scalar r = -q[0] / q[1];
-    if (r >= lo && r <= hi) infl[m++] = r;
-  }
-
-  Scalar rpow(1);  // rmax^deg of the level
-  for (int i = 0; i < n - k; ++i) rpow *= rmax;
-  for (k -= 2; k >= 0; k -= 2) {
-    const int deg = n - k;
-    rpow *= rmax * rmax;
-    const bool final_level = k == 0;
-    Scalar* out = final_level ? roots : next;
-    const Scalar* d4c = row(k + 4);
-    const Scalar* d3c = row(k + 3);
-    const Scalar* d2c = row(k + 2);
-    const Scalar* dc = row(k + 1);
-    const Scalar* c0 = row(k);
-    detail::LevelArgs<Scalar> args{
-        c0,
-        dc,
-        d2c,
-        d3c,
-        d4c,
-        {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
-        {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
-        infl,
-        m,
-        lo,
-        hi,
-        final_level ? final_tol : inner_tol,
-        final_level ? touch_tol * bound : inner_touch * rpow * row_sum(k),
-        Scalar(0),
-        out};
-    if (scaled) {
-      for (int j = 1; j <= 3; ++j) {
-        args.dm[j] = unit(k, j);
-        args.em[j] = unit(k + 1, j);
+    // Derivative rows. Up to degree kFixedMax they are the derivatives themselves, all built up
+    // front from p (directly, not from the previous row: no dependency chain through memory, and
+    // one rounding per coefficient). Above, row r holds p^(r) / r!, whose coefficients are
+    // binomial multiples of those of p and so grow like 2^n rather than n!, which would overflow
+    // float by degree 35; and only a ring of six rows is kept, built when first needed, which is
+    // what the levels in flight use: level k reads rows k..k+4, the next level k-2..k+2. Row
+    // n + 1 is zero (the p'''' of a cubic level).
+    constexpr int kSmall = MaxDegree < detail::kFixedMax ? MaxDegree : detail::kFixedMax;
+    constexpr int kSlots = 6;
+    const bool scaled = n > detail::kFixedMax;
+    std::array<std::array<Scalar, kSmall + 1>, kSmall + 2> table;
+    std::array<Scalar, kSmall + 2> table_sum;
+    constexpr int kRing = MaxDegree > detail::kFixedMax ? kSlots : 1;
+    std::array<std::array<Scalar, MaxDegree + 1>, kRing> ring;
+    int slot_row[kSlots] = {-1, -1, -1, -1, -1, -1};
+    Scalar slot_sum[kSlots];
+    Scalar p_sum(0);
+    for (int i = 0; i <= n; ++i) p_sum += abs(p[i]);
+    if (!scaled) {
+      for (int r = 1; r <= n; ++r) {
+        Scalar sum(0);
+        for (int i = 0; i <= n - r; ++i) {
+          table[r][i] = p[i + r] * detail::falling<kSmall, Scalar>(i, r);
+          sum += abs(table[r][i]);
+        }
+        table_sum[r] = sum;
       }
+      table[n + 1][0] = Scalar(0);
+      table_sum[n + 1] = Scalar(0);
     }
-    // Evaluation error bound of p and p' on [lo, hi]: about 2 (deg + 1) eps times the scale.
-    args.noise =
-        Scalar(2 * (deg + 2)) * eps * rpow * (row_sum(k) + rmax * args.dm[1] * row_sum(k + 1));
-    if constexpr (MaxDegree > detail::kFixedMax) {
-      m = scaled ? detail::run_level<MaxDegree, true>(deg, args)
-                 : detail::run_level<MaxDegree, false>(deg, args);
+    auto ring_row = [&](int r) -> const Scalar* {
+      const int s = r % kRing;
+      if (slot_row[s] != r) {
+        Scalar* q = ring[s].data();
+        Scalar sum(0);
+        Scalar binom(1);  // C(i + r, r)
+        for (int i = 0; i <= n - r; ++i) {
+          q[i] = p[i + r] * binom;
+          sum += abs(q[i]);
+          binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
+        }
+        if (r > n) q[0] = Scalar(0);
+        slot_row[s] = r;
+        slot_sum[s] = sum;
+      }
+      return ring[s].data();
+    };
+    auto row = [&](int r) -> const Scalar* {
+      if (r == 0) return p.data();
+      if constexpr (MaxDegree > detail::kFixedMax) {
+        if (scaled) return ring_row(r);
+      }
+      return table[r].data();
+    };
+    auto row_sum = [&](int r) {
+      if (r == 0) return p_sum;
+      return scaled ? slot_sum[r % kRing] : table_sum[r];
+    };
+    // Factor turning row k + j into the j-th derivative of row k: (k + j)! / k! when scaled.
+    auto unit = [&](int k, int j) {
+      Scalar u(1);
+      for (int i = 1; i <= j; ++i) u *= Scalar(k + i);
+      return u;
+    };
+
+    // The levels solved are p^(k) for k = n-2 or n-1 (closed form), then every second one down to
+    // p itself. Roots of one level live in one buffer while the next level writes the other; the
+    // final level writes straight into the caller's array.
+    std::array<Scalar, MaxDegree> buf_a, buf_b;
+    Scalar* infl = buf_a.data();
+    Scalar* next = buf_b.data();
+    int k = (n % 2 == 0) ? n - 2 : n - 1;
+    int m;
+    if (k == n - 2) {
+      m = detail::quadratic_roots(row(k), lo, hi, inner_tol, infl);
     } else {
-      m = detail::run_level<MaxDegree, false>(deg, args);
+      m = 0;
+      const Scalar* q = row(k);
+      const Scalar r = -q[0] / q[1];
+      if (r >= lo && r <= hi) infl[m++] = r;
     }
-    Scalar* tmp = infl;
-    infl = next;
-    next = tmp;
+
+    Scalar rpow(1);  // rmax^deg of the level
+    for (int i = 0; i < n - k; ++i) rpow *= rmax;
+    for (k -= 2; k >= 0; k -= 2) {
+      const int deg = n - k;
+      rpow *= rmax * rmax;
+      const bool final_level = k == 0;
+      Scalar* out = final_level ? roots : next;
+      const Scalar* d4c = row(k + 4);
+      const Scalar* d3c = row(k + 3);
+      const Scalar* d2c = row(k + 2);
+      const Scalar* dc = row(k + 1);
+      const Scalar* c0 = row(k);
+      detail::LevelArgs<Scalar> args{
+          c0,
+          dc,
+          d2c,
+          d3c,
+          d4c,
+          {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
+          {Scalar(1), Scalar(1), Scalar(1), Scalar(1)},
+          infl,
+          m,
+          lo,
+          hi,
+          final_level ? final_tol : inner_tol,
+          final_level ? touch_tol * bound : inner_touch * rpow * row_sum(k),
+          Scalar(0),
+          out};
+      if (scaled) {
+        for (int j = 1; j <= 3; ++j) {
+          args.dm[j] = unit(k, j);
+          args.em[j] = unit(k + 1, j);
+        }
+      }
+      // Evaluation error bound of p and p' on [lo, hi]: about 2 (deg + 1) eps times the scale.
+      args.noise =
+          Scalar(2 * (deg + 2)) * eps * rpow * (row_sum(k) + rmax * args.dm[1] * row_sum(k + 1));
+      if constexpr (MaxDegree > detail::kFixedMax) {
+        m = scaled ? detail::run_level<MaxDegree, true>(deg, args)
+                   : detail::run_level<MaxDegree, false>(deg, args);
+      } else {
+        m = detail::run_level<MaxDegree, false>(deg, args);
+      }
+      Scalar* tmp = infl;
+      infl = next;
+      next = tmp;
+    }
+    return m;
   }
-  return m;
 }
 
 }  // namespace specpoly
