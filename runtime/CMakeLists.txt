@@ -13,6 +13,8 @@ option(SPECPOLY_NATIVE "Tune for the build machine (-march=native)" OFF)
 
 set(SPECPOLY_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
 set(SPECPOLY_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+# errno from sqrt is never read; without it sqrt inlines to one instruction (IEEE semantics stay).
+add_compile_options(-fno-math-errno)
 
 add_library(specpoly_runtime STATIC
   src/chain_table.cpp

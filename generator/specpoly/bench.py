@@ -30,15 +30,29 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}"
 
 
+_SYMPY_CACHE: dict[tuple[str, int], float] = {}
+
+
 def sympy_seconds_per_tuple(chain: Chain, tuples: int) -> float:
-    """Median wall time of a pure-SymPy solve: exact system, resultant, exact real roots."""
+    """Median wall time of a pure-SymPy solve: exact system, resultant, exact real roots.
+
+    One untimed solve first lets SymPy fill its caches; the figure is then kept per chain, so
+    every precision's row shows the same baseline.
+    """
+    key = (str(chain), tuples)
+    if key in _SYMPY_CACHE:
+        return _SYMPY_CACHE[key]
+    samples = sample_inputs(chain, seed=11, count=tuples + 1)
+    warm = exact_system(chain, samples[0])
+    exact_roots(warm.det, Fraction(0), Fraction(1), Fraction(1, 10**9))
     times = []
-    for values in sample_inputs(chain, seed=11, count=tuples):
+    for values in samples[1:]:
         begin = time.perf_counter()
         system = exact_system(chain, values)
         exact_roots(system.det, Fraction(0), Fraction(1), Fraction(1, 10**9))
         times.append(time.perf_counter() - begin)
-    return float(np.median(times))
+    _SYMPY_CACHE[key] = float(np.median(times))
+    return _SYMPY_CACHE[key]
 
 
 def bench_chain(
@@ -119,7 +133,13 @@ def markdown_report(results: list[dict[str, Any]], command: str) -> str:
         f"{results[0]['repeats']} repeats over {results[0]['tuples']} forward-traced tuples "
         "per chain. Phases are µs per tuple; `recall` is the fraction of planted paths found; "
         "`SymPy µs` is a pure-SymPy solve (exact system, Cayley Bézout, exact real roots) of "
-        "the same kind of tuple.",
+        "the same kind of tuple. `flops` is the generated kernels' operation count per tuple.",
+        "",
+        "Targets (double, one core): R ≤ 1 µs and T ≤ 2 µs per tuple with 100% recall. For "
+        "scale, the authors' code on this machine: hand-vectorised AVX R 0.7–0.9 µs, T 1.7 µs; "
+        "scalar R 10 µs, T 122 µs (and it loses paths whose end points share an x coordinate). "
+        "Float is not faster yet: the kernels run one tuple at a time, so single precision "
+        "buys no extra lanes; batched SIMD evaluation is where it will pay.",
         "",
         "| " + " | ".join(header) + " |",
         "|" + "|".join("---:" for _ in header) + "|",

@@ -282,14 +282,16 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
     // u comes from the polynomial of lower u-degree; the other one must (nearly) vanish there.
     // When the preferred one vanishes identically at this v, the other one supplies u.
     Scalar ca[Capacity::kSize + 1], cb[Capacity::kSize + 1], us[Capacity::kSize];
-    fa.in_u(v, ca);
-    fb.in_u(v, cb);
     const bool a_first = da <= db;
-    const Scalar* first = a_first ? ca : cb;
-    int d_first = a_first ? da : db;
+    const Bivariate<Scalar>& preferred = a_first ? fa : fb;
+    const Bivariate<Scalar>& fallback = a_first ? fb : fa;
+    Scalar* first = a_first ? ca : cb;
+    int d_first = preferred.degree_u();
+    preferred.in_u(v, first);
     if (!(max_abs(first, d_first + 1) > noise)) {
       first = a_first ? cb : ca;
-      d_first = a_first ? db : da;
+      d_first = fallback.degree_u();
+      fallback.in_u(v, first);
     }
     // Inside the triangle u <= 1 - v; the slack lets edge paths through.
     const int n = find_roots<Capacity::kSize>(first, d_first, -slack, Scalar(1) - v + slack, us);
