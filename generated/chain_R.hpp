@@ -26,6 +26,8 @@ inline constexpr int kSize = 4;
 inline constexpr int kEntryDegree = 5;
 inline constexpr int kDetDegree = 8;
 inline constexpr int kFlops = 1677;
+inline constexpr int kDegree = 4;  // largest total degree of a, b
+inline constexpr bool kExpand = true;  // unrolled Bezout + determinant
 // Temporaries a caller must provide in `t` (zero: the kernels keep them in locals).
 inline constexpr int kScratch = 0;
 

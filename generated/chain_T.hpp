@@ -26,6 +26,8 @@ inline constexpr int kSize = 6;
 inline constexpr int kEntryDegree = 7;
 inline constexpr int kDetDegree = 12;
 inline constexpr int kFlops = 5043;
+inline constexpr int kDegree = 6;  // largest total degree of a, b
+inline constexpr bool kExpand = true;  // unrolled Bezout + determinant
 // Temporaries a caller must provide in `t` (zero: the kernels keep them in locals).
 inline constexpr int kScratch = 0;
 

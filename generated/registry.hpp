@@ -32,10 +32,13 @@ inline constexpr int kMaxScratch = std::max({ chain_R::kScratch, chain_T::kScrat
 inline constexpr int kMaxInputs = std::max({ chain_R::kInputCount, chain_T::kInputCount });
 inline constexpr int kMaxTerms = std::max({ chain_R::kTermsA, chain_R::kTermsB, chain_T::kTermsA, chain_T::kTermsB });
 inline constexpr int kMaxSize = std::max({ chain_R::kSize, chain_T::kSize });
-inline constexpr int kMaxEntryDegree = std::max({ chain_R::kEntryDegree, chain_T::kEntryDegree });
-inline constexpr int kMaxDetDegree = std::max({ chain_R::kDetDegree, chain_T::kDetDegree });
+inline constexpr int kMaxDegree = std::max({ chain_R::kDegree, chain_T::kDegree });
+// The unrolled (expand) chains only: their Bézout matrices and determinants are stored whole.
+inline constexpr int kMaxExpandSize = std::max({ 1, chain_R::kExpand ? chain_R::kSize : 0, chain_T::kExpand ? chain_T::kSize : 0 });
+inline constexpr int kMaxEntryDegree = std::max({ 1, chain_R::kExpand ? chain_R::kEntryDegree : 0, chain_T::kExpand ? chain_T::kEntryDegree : 0 });
+inline constexpr int kMaxDetDegree = std::max({ 1, chain_R::kExpand ? chain_R::kDetDegree : 0, chain_T::kExpand ? chain_T::kDetDegree : 0 });
 // A matrix rebuilt at a dropped u-degree can have entries of higher v-degree than the generated
 // one; this bounds its determinant's degree.
-inline constexpr int kMaxReducedDetDegree = std::max({ chain_R::kSize * (chain_R::kEntryDegree + 2), chain_T::kSize * (chain_T::kEntryDegree + 2) });
+inline constexpr int kMaxReducedDetDegree = std::max({ 1, chain_R::kExpand ? chain_R::kSize * (chain_R::kEntryDegree + 2) : 0, chain_T::kExpand ? chain_T::kSize * (chain_T::kEntryDegree + 2) : 0 });
 
 }  // namespace specpoly::generated

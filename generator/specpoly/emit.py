@@ -15,31 +15,25 @@ import sympy
 from . import layout
 from .ir import Kernel
 from .pipeline import CompiledChain
+from .polyprogram import DenseKernel
 from .printer import ScalarCxxPrinter
 
 TEMPLATES = Path(__file__).resolve().parents[2] / "templates"
 REGENERATE = "make generate  (or: .venv/bin/specpoly generate --chains <CHAINS> --out generated)"
 
 
-# Kernels above this many statements keep their temporaries in a caller-provided scratch array and
-# are split into parts: compile time then grows linearly instead of with the size of one function.
-SPLIT_THRESHOLD = 20000
-PART_SIZE = 4000
-
-
 @dataclass(frozen=True)
 class KernelText:
     """A kernel printed as C++ statements, with its header metadata.
 
-    `parts` is empty for a kernel printed as one function with local temporaries; otherwise it
-    holds the statement lists of the part functions, which the main function calls in order.
+    `scratch` is the size of the caller-provided temporary array `t` (zero when the kernel keeps
+    its temporaries in locals).
     """
 
     name: str
     input_arrays: tuple[str, ...]
     output_arrays: tuple[str, ...]
     statements: tuple[str, ...]
-    parts: tuple[tuple[str, ...], ...]
     scratch: int
     op_count: str
     flops: int
@@ -48,11 +42,9 @@ class KernelText:
 def _print_kernel(kernel: Kernel, printer: ScalarCxxPrinter) -> KernelText:
     nodes = kernel.builder.nodes
     live = kernel.live_nodes()
-    split = len(live) > SPLIT_THRESHOLD
     symbols: dict[int, sympy.Expr] = {}
     statements: list[str] = []
     inputs = {name: (array, index) for name, array, index in kernel.inputs}
-    scratch = 0
     for x in live:
         node = nodes[x]
         kind = node[0]
@@ -69,32 +61,32 @@ def _print_kernel(kernel: Kernel, printer: ScalarCxxPrinter) -> KernelText:
             continue
         lhs, rhs = symbols[node[1]], symbols[node[2]]
         expr = lhs + rhs if kind == "add" else lhs * rhs
-        if split:
-            name = sympy.Symbol(f"t[{scratch}]")
-            statements.append(f"{name} = {printer.doprint(expr)};")
-            scratch += 1
-        else:
-            name = sympy.Symbol(f"t{x}")
-            statements.append(f"const Scalar {name} = {printer.doprint(expr)};")
+        name = sympy.Symbol(f"t{x}")
+        statements.append(f"const Scalar {name} = {printer.doprint(expr)};")
         symbols[x] = name
     for array, index, node in kernel.outputs:
         statements.append(f"{array}[{index}] = {printer.doprint(symbols[node])};")
-    parts: tuple[tuple[str, ...], ...] = ()
-    if split:
-        parts = tuple(
-            tuple(statements[i : i + PART_SIZE]) for i in range(0, len(statements), PART_SIZE)
-        )
-        statements = []
     count = kernel.op_count()
     return KernelText(
         kernel.name,
         kernel.input_arrays,
         kernel.output_arrays,
         tuple(statements),
-        parts,
-        scratch,
+        0,
         str(count),
         count.total,
+    )
+
+
+def _dense_text(dense: DenseKernel) -> KernelText:
+    return KernelText(
+        "coefficients",
+        ("in",),
+        ("a", "b"),
+        dense.statements,
+        dense.scratch,
+        dense.op_count,
+        dense.flops,
     )
 
 
@@ -112,9 +104,15 @@ def environment() -> jinja2.Environment:
 def render_chain(compiled: CompiledChain, env: jinja2.Environment) -> str:
     """The header of one chain's kernels."""
     printer = ScalarCxxPrinter()
-    kernels = [_print_kernel(k, printer) for k in compiled.kernels]
+    kernels = [
+        _dense_text(compiled.dense)
+        if compiled.dense and k is compiled.coefficients
+        else _print_kernel(k, printer)
+        for k in compiled.kernels
+    ]
     return env.get_template("chain_kernels.hpp.j2").render(
         expand=compiled.bezout is not None,
+        dense=compiled.dense is not None,
         scratch=max(k.scratch for k in kernels),
         chain=str(compiled.chain),
         length=len(compiled.chain),

@@ -19,6 +19,7 @@ from .derivation import derive
 from .determinant import determinant
 from .ir import PRIME, Builder, Kernel, evaluate_mod
 from .polynomials import BiPoly, UniPoly
+from .polyprogram import DenseKernel, dense_coefficient_kernel
 
 # Independent random points (residues modulo PRIME) at which a term must vanish to count as
 # identically zero; a false zero has probability below degree / PRIME per point.
@@ -26,6 +27,9 @@ ZERO_TEST_POINTS = 3
 # Bézout matrices up to this size also get unrolled Bézout and determinant kernels (the `expand`
 # solver); larger ones are built numerically at each v by the runtime.
 EXPAND_MAX_SIZE = 6
+# Coefficient kernels with more scalar operations than this are printed as dense polynomial
+# operations: straight-line scalar code of that size takes minutes to compile.
+DENSE_THRESHOLD = 20000
 
 
 class IRRing:
@@ -54,6 +58,7 @@ class CompiledChain:
     size: int
     entry_degree: int
     det_degree: int
+    dense: DenseKernel | None = None
 
     @property
     def kernels(self) -> tuple[Kernel, ...]:
@@ -204,7 +209,11 @@ def compile_chain(chain: Chain) -> CompiledChain:
         det = _determinant_kernel(bezout, size, entry_degree)
         det = _trim_determinant(chain, [coefficients, bezout, det], rng)
         det_degree = len(det.outputs) - 1
+    dense = None
+    if coefficients.op_count().total > DENSE_THRESHOLD:
+        dense = dense_coefficient_kernel(chain, a_terms, b_terms)
     return CompiledChain(
+        dense=dense,
         chain=chain,
         coefficients=coefficients,
         bezout=bezout,

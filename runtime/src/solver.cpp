@@ -84,6 +84,7 @@ template <typename Scalar>
 void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
   const Triangle& t0 = query_.triangles[0];
   s.kernels = kernels_;
+  if (s.scratch.size() < size_t(kernels_->scratch) + 1) s.scratch.resize(kernels_->scratch + 1);
   s.result.paths.clear();
   s.result.stats = SolveStats{};
   s.center = (t0.p[0] + t0.p[1] + t0.p[2]) * (1.0 / 3.0);
@@ -130,7 +131,7 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
 
 template <typename Scalar>
 void Phases<Scalar>::coefficients(TupleState<Scalar>& s) const {
-  kernels_->coefficients(s.in, s.a, s.b, s.scratch);
+  kernels_->coefficients(s.in, s.a, s.b, s.scratch.data());
   // Each polynomial may be scaled freely; unit size keeps float away from overflow.
   const Scalar ma = max_abs(s.a, kernels_->terms_a), mb = max_abs(s.b, kernels_->terms_b);
   if (ma > Scalar(0))
@@ -157,7 +158,7 @@ void Phases<Scalar>::bezout(TupleState<Scalar>& s) const {
   stats.bezout_size = du;
   s.full_degree = du == k.size;
   if (s.full_degree) {
-    k.bezout(s.a, s.b, s.r, s.scratch);
+    k.bezout(s.a, s.b, s.r, s.scratch.data());
   } else {
     stats.reduced_degree = true;
     if (du == 0) {
@@ -191,7 +192,7 @@ void Phases<Scalar>::determinant(TupleState<Scalar>& s) const {
   SolveStats& stats = s.result.stats;
   if (stats.degenerate) return;
   if (s.full_degree) {
-    kernels_->determinant(s.r, s.det, s.scratch);
+    kernels_->determinant(s.r, s.det, s.scratch.data());
     s.det_degree = kernels_->det_degree;
   }
   const Scalar m = max_abs(s.det, s.det_degree + 1);

@@ -30,11 +30,13 @@ struct Capacity {
   static constexpr int kInputs = generated::kMaxInputs;
   static constexpr int kScratch = generated::kMaxScratch;
   static constexpr int kTerms = generated::kMaxTerms;
-  static constexpr int kSize = generated::kMaxSize;
+  static constexpr int kSize = generated::kMaxSize;  // u-degree of any chain
+  static constexpr int kVDegree = generated::kMaxDegree;
+  // Only chains with unrolled kernels store whole Bézout matrices and determinants.
+  static constexpr int kExpandSize = generated::kMaxExpandSize;
   static constexpr int kEntryDegree = generated::kMaxEntryDegree;
   static constexpr int kDetDegree = generated::kMaxDetDegree;
   static constexpr int kReducedDetDegree = generated::kMaxReducedDetDegree;
-  static constexpr int kVDegree = kReducedDetDegree;
 };
 
 // nullptr when the chain has no generated kernels.

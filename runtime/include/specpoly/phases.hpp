@@ -18,9 +18,9 @@ struct TupleState {
   Vec3<double> center;
   double scale = 1;
   Scalar in[Capacity::kInputs];
-  Scalar scratch[Capacity::kScratch + 1];
+  std::vector<Scalar> scratch;  // the coefficient kernel's temporaries, sized at pack
   Scalar a[Capacity::kTerms], b[Capacity::kTerms];
-  Scalar r[Capacity::kSize * Capacity::kSize * (Capacity::kEntryDegree + 1)];
+  Scalar r[Capacity::kExpandSize * Capacity::kExpandSize * (Capacity::kEntryDegree + 1)];
   Scalar det[Capacity::kReducedDetDegree + 1];
   int det_degree = -1;
   bool full_degree = true;
