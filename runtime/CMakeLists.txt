@@ -21,8 +21,12 @@ add_library(specpoly_runtime STATIC
   src/solver.cpp
   src/validate.cpp
   src/reduced_resultant.cpp
-  src/bench.cpp)
+  src/bench.cpp
+  src/bisection.cpp
+  src/forward_trace.cpp)
 target_include_directories(specpoly_runtime PUBLIC include ${SPECPOLY_ROOT}/generated)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(specpoly_runtime PUBLIC Eigen3::Eigen)
 target_compile_options(specpoly_runtime PRIVATE ${SPECPOLY_WARNINGS})
 if(SPECPOLY_FAST_MATH)
   target_compile_options(specpoly_runtime PUBLIC -ffast-math)

@@ -149,12 +149,6 @@ def test_generate_rejects_unknown_letters():
     assert "unknown letter 'X'" in result.stderr
 
 
-def test_generate_refuses_chains_the_runtime_cannot_solve():
-    result = run_cli("generate", "--chains", "R,RR", "--out", "/tmp/never-written")
-    assert result.returncode == 2
-    assert "RR has 2 vertices" in result.stderr
-
-
 def test_demo_prints_paths():
     result = run_cli("demo")
     assert result.returncode == 0, result.stderr

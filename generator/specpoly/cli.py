@@ -40,15 +40,6 @@ def cmd_generate(args: argparse.Namespace) -> int:
     """Writes the kernels of the requested chains."""
     console = Console(stderr=True)
     chains = _chains(args.chains)
-    for chain in chains:
-        if len(chain) > 1:
-            # The derivation builds these systems (and tests check them on traced paths), but
-            # the runtime has no bisection or QZ solver for them yet, and their straight-line
-            # kernels take minutes to compile: refuse rather than emit kernels nothing can run.
-            raise CliError(
-                f"--chains: {chain} has {len(chain)} vertices; only single-vertex chains "
-                "(R, T) can be generated and solved so far"
-            )
     try:
         reports = generate(chains, Path(args.out), console)
     except UnsupportedChain as error:

@@ -25,6 +25,13 @@ Precision parse_precision(const std::string& name) {
   throw QueryError("precision: unknown value '" + name + "' (expected float or double)");
 }
 
+Solver parse_solver(const std::string& name) {
+  if (name == "auto") return Solver::kAuto;
+  if (name == "expand") return Solver::kExpand;
+  if (name == "bisection") return Solver::kBisection;
+  throw QueryError("solver: unknown value '" + name + "' (expected auto, expand or bisection)");
+}
+
 Options make_options(int newton_steps, double inside_tolerance, double law_tolerance) {
   Options o;
   o.newton_steps = newton_steps;
@@ -107,8 +114,9 @@ py::dict evaluate_typed(const ChainKernels<Scalar>& k, const Array& inputs) {
   for (py::ssize_t i = 0; i < n; ++i) {
     for (int j = 0; j < k.input_count; ++j) x[j] = Scalar(in(i, j));
     k.coefficients(x.data(), ca.data(), cb.data(), scratch.data());
-    k.bezout(ca.data(), cb.data(), cr.data(), scratch.data());
-    k.determinant(cr.data(), cd.data(), scratch.data());
+    // Chains solved by bisection have no unrolled Bézout or determinant to report.
+    if (k.bezout) k.bezout(ca.data(), cb.data(), cr.data(), scratch.data());
+    if (k.determinant) k.determinant(cr.data(), cd.data(), scratch.data());
     for (int j = 0; j < k.terms_a; ++j) a.mutable_at(i, j) = double(ca[j]);
     for (int j = 0; j < k.terms_b; ++j) b.mutable_at(i, j) = double(cb[j]);
     for (py::ssize_t j = 0; j < rn; ++j) r.mutable_at(i, j) = double(cr[j]);
@@ -193,10 +201,15 @@ PYBIND11_MODULE(_specpoly, m) {
       "solve_batch",
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
          const Array& eta, const std::string& precision, int newton_steps, double inside_tolerance,
-         double law_tolerance) {
+         double law_tolerance, const std::string& solver, int pieces, int iterations,
+         double truncation) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Precision p = parse_precision(precision);
-        const Options o = make_options(newton_steps, inside_tolerance, law_tolerance);
+        Options o = make_options(newton_steps, inside_tolerance, law_tolerance);
+        o.solver = parse_solver(solver);
+        o.pieces = pieces;
+        o.iterations = iterations;
+        o.truncation = truncation;
         std::vector<Result> results;
         results.reserve(queries.size());
         {
@@ -209,7 +222,9 @@ PYBIND11_MODULE(_specpoly, m) {
       },
       py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),
       py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
-      py::arg("inside_tolerance") = -1.0, py::arg("law_tolerance") = -1.0);
+      py::arg("inside_tolerance") = -1.0, py::arg("law_tolerance") = -1.0,
+      py::arg("solver") = "auto", py::arg("pieces") = Options{}.pieces,
+      py::arg("iterations") = Options{}.iterations, py::arg("truncation") = Options{}.truncation);
 
   m.def(
       "bench",

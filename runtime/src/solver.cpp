@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "specpoly/bisection.hpp"
 #include "specpoly/bivariate.hpp"
 #include "specpoly/phases.hpp"
 #include "specpoly/reduced_resultant.hpp"
@@ -75,8 +76,10 @@ Phases<Scalar>::Phases(const Query& query, const Options& options)
     throw QueryError("eta: chain " + query.chain + " needs " + std::to_string(kernels_->length) +
                      " value(s), got " + std::to_string(query.eta.size()));
   }
-  if (kernels_->length != 1) {
-    throw QueryError("chain: " + query.chain + " has more than one vertex, not solvable yet");
+  if (options.solver == Solver::kExpand && !kernels_->determinant) {
+    throw QueryError("solver: expand needs an unrolled determinant, and chain " + query.chain +
+                     " has a " + std::to_string(kernels_->size) + "x" +
+                     std::to_string(kernels_->size) + " Bezout matrix; use bisection");
   }
 }
 
@@ -110,16 +113,36 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
     for (const auto& n : t.n) put(n * (1.0 / nmax));
     // Light that arrives from behind sees the reciprocal ratio of indices.
     const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
-    const double side = dot(g, query_.start - t.p[0]);
+    // Light arrives from the start at the first vertex and from the previous triangle after.
+    const Vec3<double> from = i == 0
+                                  ? query_.start
+                                  : (query_.triangles[i - 1].p[0] + query_.triangles[i - 1].p[1] +
+                                     query_.triangles[i - 1].p[2]) *
+                                        (1.0 / 3.0);
+    const double side = dot(g, from - t.p[0]);
     s.eta[i] = side >= 0 ? query_.eta[i] : 1.0 / query_.eta[i];
     Scalar* scalars = s.in + 6 + i * generated::kVertexStride;
     scalars[generated::kScalarEta] = Scalar(s.eta[i]);
     scalars[generated::kScalarInvEta] = Scalar(1.0 / s.eta[i]);
     scalars[generated::kScalarSigma] = Scalar(side >= 0 ? -1 : 1);
-    // The square-root approximant's inputs belong to refractions before the last vertex.
+    // The square-root approximant's inputs belong to refractions before the last vertex; the
+    // bin coefficients are set per system by the solver.
     for (int k : {generated::kScalarMu, generated::kScalarSmu, generated::kScalarC0,
                   generated::kScalarC1, generated::kScalarD0, generated::kScalarD1})
       scalars[k] = Scalar(1);
+    if (i == 0 && kernels_->length > 1) {
+      // beta <= |x - start|^2 |n|^2, each bounded by its largest value at a corner (normalised).
+      double dmax = 0, nmax2 = 0;
+      for (const auto& p : t.p) dmax = std::max(dmax, dot(p - query_.start, p - query_.start));
+      for (const auto& n : t.n) nmax2 = std::max(nmax2, dot(n, n) / (nmax * nmax));
+      const double mu = dmax * inv * inv * nmax2;
+      scalars[generated::kScalarMu] = Scalar(mu);
+      scalars[generated::kScalarSmu] = Scalar(std::sqrt(mu));
+      Vec3<double> mean{};
+      for (const auto& n : t.n) mean = mean + n;
+      const Vec3<double> centroid = (t.p[0] + t.p[1] + t.p[2]) * (1.0 / 3.0);
+      scalars[generated::kScalarSigma] = Scalar(dot(centroid - query_.start, mean) >= 0 ? 1 : -1);
+    }
     k += generated::kVertexStride - 18;
   }
   for (const auto& n : query_.triangles.back().n) mean_normal = mean_normal + normalize(n);
@@ -305,6 +328,12 @@ Result solve(const Query& query, const Options& options) {
   Phases<Scalar> phases(query, options);
   TupleState<Scalar> state;
   phases.pack(state);
+  const bool expand = options.solver == Solver::kExpand ||
+                      (options.solver == Solver::kAuto && state.kernels->determinant);
+  if (!expand) {
+    solve_by_bisection(query, options, phases, state);
+    return state.result;
+  }
   phases.coefficients(state);
   phases.bezout(state);
   phases.determinant(state);

@@ -40,6 +40,9 @@ class Phases {
   void determinant(TupleState<Scalar>& s) const;
   void roots(TupleState<Scalar>& s) const;
   void validate(TupleState<Scalar>& s) const;
+  double inside_tolerance() const { return inside_tolerance_; }
+  double law_tolerance() const { return law_tolerance_; }
+  int newton_steps() const { return newton_steps_; }
 
  private:
   void add_candidate(TupleState<Scalar>& s, const Bivariate<Scalar>& fa,

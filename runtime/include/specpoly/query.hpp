@@ -24,7 +24,15 @@ struct Query {
 
 enum class Precision { kFloat, kDouble };
 
+// expand: roots of the unrolled det R(v) (single-vertex chains). bisection: signs of det R(v)
+// by LU of the numerically built Bézout matrix on m pieces, then I halvings (any chain).
+enum class Solver { kAuto, kExpand, kBisection };
+
 struct Options {
+  Solver solver = Solver::kAuto;
+  int pieces = 128;          // bisection: uniform pieces of [0, 1]
+  int iterations = 16;       // bisection: halvings of a piece whose end signs differ
+  double truncation = 1e-9;  // bisection: drop terms below this times the largest coefficient
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
   int newton_steps = -1;  // < 0: 2 in double, 4 in float

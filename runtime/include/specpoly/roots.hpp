@@ -194,6 +194,7 @@ struct RootSink {
   }
 
   void evict(Scalar r, Scalar cert) {
+    if (count == 0) return;  // a zero-capacity sink keeps nothing
     int w = 0;
     for (int i = 1; i < count; ++i) w = certainty[i] < certainty[w] ? i : w;
     if (!(certainty[w] < cert)) return;

@@ -1,0 +1,185 @@
+#include "specpoly/bisection.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "specpoly/bivariate.hpp"
+#include "specpoly/forward_trace.hpp"
+#include "specpoly/roots.hpp"
+
+namespace specpoly {
+namespace {
+
+template <typename Scalar>
+using Matrix =
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, 0, Capacity::kSize, Capacity::kSize>;
+
+// Coefficient rows of a polynomial in u: rows[i * (dv + 1) + j] is the u^i v^j coefficient.
+template <typename Scalar>
+struct Rows {
+  int du = -1, dv = 0;
+  std::vector<Scalar> c;
+
+  void build(const Scalar* coeffs, const int (*e)[2], int terms, Scalar cutoff) {
+    du = -1;
+    dv = 0;
+    for (int k = 0; k < terms; ++k) {
+      if (std::abs(coeffs[k]) <= cutoff) continue;
+      du = std::max(du, e[k][0]);
+      dv = std::max(dv, e[k][1]);
+    }
+    c.assign(size_t(std::max(du, 0) + 1) * size_t(dv + 1), Scalar(0));
+    for (int k = 0; k < terms; ++k)
+      if (std::abs(coeffs[k]) > cutoff) c[size_t(e[k][0]) * (dv + 1) + e[k][1]] = coeffs[k];
+  }
+
+  // out[i] = coefficient of u^i at v, for i = 0 .. n (zero beyond du).
+  void at(Scalar v, Scalar* out, int n) const {
+    for (int i = 0; i <= n; ++i) {
+      Scalar acc = Scalar(0);
+      if (i <= du)
+        for (int j = dv; j >= 0; --j) acc = acc * v + c[size_t(i) * (dv + 1) + j];
+      out[i] = acc;
+    }
+  }
+};
+
+// Sign of det R(v), R the Chionh-Zhang-Goldman Bézout matrix of a(., v) and b(., v).
+template <typename Scalar>
+int det_sign(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar v) {
+  Scalar av[Capacity::kSize + 2], bv[Capacity::kSize + 2];
+  a.at(v, av, n);
+  b.at(v, bv, n);
+  Matrix<Scalar> r(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) r(i, j) = av[i] * bv[j + 1] - bv[i] * av[j + 1];
+  for (int i = 1; i < n - 1; ++i)
+    for (int j = i; j < n - 1; ++j) r(i, j) += r(i - 1, j + 1);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < i; ++j) r(i, j) = r(j, i);
+  const Eigen::PartialPivLU<Matrix<Scalar>> lu(r);
+  int sign = int(lu.permutationP().determinant());
+  for (int i = 0; i < n; ++i) {
+    const Scalar d = lu.matrixLU()(i, i);
+    if (!(d != Scalar(0))) return 0;
+    if (d < Scalar(0)) sign = -sign;
+  }
+  return sign;
+}
+
+}  // namespace
+
+template <typename Scalar>
+void solve_by_bisection(const Query& query, const Options& options, const Phases<Scalar>& phases,
+                        TupleState<Scalar>& s) {
+  using std::abs;
+  const ChainKernels<Scalar>& k = *s.kernels;
+  const bool approximant = k.length > 1 && query.chain[0] == 'T';
+  const int bins = approximant ? generated::kSqrtBinCount : 1;
+  const double slack = phases.inside_tolerance();
+  const double same = sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-5;
+  const int steps = phases.newton_steps();
+  std::vector<PathVertex> path;
+  for (int bin = 0; bin < bins; ++bin) {
+    if (approximant) {
+      Scalar* scalars = s.in + 6;  // the first vertex's block
+      scalars[generated::kScalarC0] = Scalar(generated::kSqrtBins[bin][2]);
+      scalars[generated::kScalarC1] = Scalar(generated::kSqrtBins[bin][3]);
+      scalars[generated::kScalarD0] = Scalar(generated::kSqrtBins[bin][4]);
+      scalars[generated::kScalarD1] = Scalar(generated::kSqrtBins[bin][5]);
+    }
+    phases.coefficients(s);
+    if (s.result.stats.degenerate) continue;
+    Rows<Scalar> ra, rb;
+    ra.build(s.a, k.exp_a, k.terms_a, Scalar(options.truncation));
+    rb.build(s.b, k.exp_b, k.terms_b, Scalar(options.truncation));
+    const int n = std::max(ra.du, rb.du);
+    if (n < 1) continue;
+    s.result.stats.bezout_size = n;
+    const int m = std::max(1, options.pieces);
+    const Scalar lo = Scalar(-slack), hi = Scalar(1 + slack);
+    std::vector<Scalar> roots;
+    Scalar v0 = lo;
+    int s0 = det_sign(ra, rb, n, v0);
+    for (int piece = 1; piece <= m; ++piece) {
+      const Scalar v1 = lo + (hi - lo) * Scalar(piece) / Scalar(m);
+      const int s1 = det_sign(ra, rb, n, v1);
+      if (s0 == 0) roots.push_back(v0);
+      if (s0 != 0 && s1 != 0 && s0 != s1) {
+        Scalar a = v0, b = v1;
+        int sa = s0;
+        for (int it = 0; it < options.iterations; ++it) {
+          const Scalar mid = Scalar(0.5) * (a + b);
+          const int sm = det_sign(ra, rb, n, mid);
+          if (sm == 0) {
+            a = b = mid;
+            break;
+          }
+          if (sm == sa) {
+            a = mid;
+          } else {
+            b = mid;
+          }
+        }
+        roots.push_back(Scalar(0.5) * (a + b));
+      }
+      v0 = v1;
+      s0 = s1;
+    }
+    s.result.stats.v_roots += int(roots.size());
+    const Bivariate<Scalar> fa(s.a, k.exp_a, k.terms_a), fb(s.b, k.exp_b, k.terms_b);
+    for (const Scalar v : roots) {
+      Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
+      const Rows<Scalar>& first = ra.du >= 1 ? ra : rb;
+      first.at(v, cu, first.du);
+      const int count =
+          find_roots<Capacity::kSize>(cu, first.du, lo, Scalar(1) - v + Scalar(slack), us);
+      for (int r = 0; r < count; ++r) {
+        Scalar u = us[r], w = v;
+        // Newton on the (possibly approximated) system, then on the exact laws.
+        for (int step = 0; step < steps; ++step) {
+          Scalar fa0, fau, fav, fas, fb0, fbu, fbv, fbs;
+          fa.evaluate(u, w, fa0, fau, fav, fas);
+          fb.evaluate(u, w, fb0, fbu, fbv, fbs);
+          const Scalar j = fau * fbv - fav * fbu;
+          if (!(abs(j) > Scalar(0))) break;
+          const Scalar du = (fa0 * fbv - fb0 * fav) / j, dv = (fb0 * fau - fa0 * fbu) / j;
+          if (!(abs(du) < Scalar(0.25) && abs(dv) < Scalar(0.25))) break;
+          u -= du;
+          w -= dv;
+        }
+        ++s.result.stats.candidates;
+        double ud = double(u), vd = double(w);
+        if (!polish_chain(query, ud, vd, steps + 1) || !trace_chain(query, ud, vd, path)) {
+          ++s.result.stats.rejected;
+          continue;
+        }
+        const Verdict verdict =
+            check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
+        if (!verdict.valid) {
+          ++s.result.stats.rejected;
+          continue;
+        }
+        bool duplicate = false;
+        for (Path& p : s.result.paths) {
+          if (std::abs(p.vertices[0].u - ud) < same && std::abs(p.vertices[0].v - vd) < same) {
+            if (verdict.residual < p.residual) p = Path{path, verdict.residual};
+            duplicate = true;
+            break;
+          }
+        }
+        if (!duplicate) s.result.paths.push_back(Path{path, verdict.residual});
+      }
+    }
+  }
+}
+
+template void solve_by_bisection<float>(const Query&, const Options&, const Phases<float>&,
+                                        TupleState<float>&);
+template void solve_by_bisection<double>(const Query&, const Options&, const Phases<double>&,
+                                         TupleState<double>&);
+
+}  // namespace specpoly
