@@ -6,7 +6,7 @@ SPECPOLY := $(VENV)/bin/specpoly
 BUILD := build
 JOBS ?= $(shell nproc)
 STAMP := $(VENV)/.requirements.stamp
-CHAINS ?= R,T,RR,RT,TR,TT
+CHAINS ?= R,T,RR,RT,TR,TT,RRR
 
 .PHONY: all bootstrap generate build test test-cpp test-py demo bench lint format clean
 

@@ -119,6 +119,13 @@ BAD = {
     ),
     "eta count": (_bad(eta=[1.0, 1.0]), None, "query.eta: expected a list of 1"),
     "unknown solver": (_bad(solver="newton"), None, "query.solver: unknown solver 'newton'"),
+    "pieces zero": (_bad(solver="bisection", pieces=0), None, "query.pieces: expected an integer"),
+    "truncation": (_bad(truncation=2.0), None, "query.truncation: expected a value in [0, 1)"),
+    "expand on RR": (
+        _bad(chain="RR", triangles=_tri() * 2, eta=[1.0, 1.0], solver="expand"),
+        None,
+        "solver: expand needs an unrolled determinant, and chain RR has a 15x15 Bezout matrix",
+    ),
     "unknown precision": (_bad(precision="half"), None, "query.precision: unknown precision"),
     "start equals end": (_bad(end=[-0.3, 1.0, 0.0]), None, "query.end: equals start"),
     "unknown field": (_bad(colour="red"), None, "query.colour: unknown field"),

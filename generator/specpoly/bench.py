@@ -14,7 +14,7 @@ import numpy as np
 from . import runtime
 from .chain import Chain
 from .exact import exact_roots, exact_system
-from .forward import as_batch, plant_many
+from .forward import as_batch, plant_chain, plant_many
 from .verify import sample_inputs
 
 
@@ -62,27 +62,45 @@ def bench_chain(
     repeats: int = 7,
     sympy_tuples: int = 3,
     seed: int = 3,
+    multi_tuples: int = 60,
 ) -> dict[str, Any]:
     """Benchmarks one chain on planted tuples.
+
+    Multi-vertex chains cost milliseconds per tuple, so they run on `multi_tuples` tuples and at
+    most three repeats.
 
     Returns:
         chain, precision, us_per_tuple, phases (µs per tuple each), recall on the planted set,
         the SymPy baseline and the machine.
     """
     rt = runtime.load()
-    cases = plant_many(seed, str(chain), tuples)
+    if len(chain) > 1:
+        tuples, repeats = min(tuples, multi_tuples), min(repeats, 3)
+    if len(chain) == 1:
+        cases = plant_many(seed, str(chain), tuples)
+    else:
+        rng = np.random.default_rng(seed)
+        cases = [plant_chain(rng, str(chain)) for _ in range(tuples)]
     batch = as_batch(cases)
     result = rt.bench(str(chain), *batch, precision=precision, repeats=repeats)
     answers = rt.solve_batch(str(chain), *batch, precision=precision)
     tolerance = 1e-6 if precision == "double" else 1e-3
     found = sum(
         any(
-            np.linalg.norm(np.array(p["vertices"][0]["position"]) - c.positions[0]) < tolerance
+            all(
+                np.linalg.norm(np.array(v["position"]) - q) < tolerance
+                for v, q in zip(p["vertices"], c.positions)
+            )
             for p in a["paths"]
         )
         for c, a in zip(cases, answers)
     )
-    sympy_us = sympy_seconds_per_tuple(chain, sympy_tuples) * 1e6 if sympy_tuples else None
+    # The SymPy baseline (exact Cayley determinant) is only practical for single vertices.
+    sympy_us = (
+        sympy_seconds_per_tuple(chain, sympy_tuples) * 1e6
+        if sympy_tuples and len(chain) == 1
+        else None
+    )
     return {
         "chain": str(chain),
         "precision": precision,
@@ -101,7 +119,9 @@ def bench_chain(
 
 def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
     """The benchmark table as header and string rows, shared by the terminal and markdown."""
-    phases = list(results[0]["phases"])
+    phases: list[str] = []
+    for r in results:
+        phases += [p for p in r["phases"] if p not in phases]
     header = ["chain", "precision", "total µs", *phases, "recall", "flops", "SymPy µs", "speed-up"]
     rows = []
     for r in results:
@@ -111,7 +131,7 @@ def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
                 r["chain"],
                 r["precision"],
                 f"{r['us_per_tuple']:.3f}",
-                *(f"{r['phases'][p]:.3f}" for p in phases),
+                *(f"{r['phases'][p]:.3f}" if p in r["phases"] else "-" for p in phases),
                 f"{r['recall']:.4f}",
                 str(r["flops_per_tuple"]),
                 f"{sympy_us:.0f}" if sympy_us else "-",

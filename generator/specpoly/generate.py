@@ -13,7 +13,7 @@ from .chain import Chain
 from .emit import write_all
 from .pipeline import CompiledChain, compile_chain
 
-DEFAULT_CHAINS = ("R", "T", "RR", "RT", "TR", "TT")
+DEFAULT_CHAINS = ("R", "T", "RR", "RT", "TR", "TT", "RRR")
 
 
 @dataclass

@@ -15,11 +15,23 @@ import numpy as np
 
 from .chain import Chain, ChainError
 
-SOLVERS = ("auto", "expand")
+SOLVERS = ("auto", "expand", "bisection")
 PRECISIONS = ("double", "float")
 # Larger magnitudes overflow the squared lengths and polynomial coefficients in double.
 MAX_MAGNITUDE = 1e100
-FIELDS = {"chain", "start", "end", "triangles", "eta", "solver", "precision", "newton_steps"}
+FIELDS = {
+    "chain",
+    "start",
+    "end",
+    "triangles",
+    "eta",
+    "solver",
+    "precision",
+    "newton_steps",
+    "pieces",
+    "iterations",
+    "truncation",
+}
 
 
 class QueryError(ValueError):
@@ -38,6 +50,9 @@ class Query:
     solver: str = "auto"
     precision: str = "double"
     newton_steps: int = -1
+    pieces: int = 128
+    iterations: int = 16
+    truncation: float = 1e-9
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -149,10 +164,31 @@ def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
         raise QueryError(
             f"{where}.precision: unknown precision {precision!r} (expected float or double)"
         )
-    steps = data.get("newton_steps", -1)
-    if isinstance(steps, bool) or not isinstance(steps, int) or not -1 <= steps <= 50:
-        raise QueryError(f"{where}.newton_steps: expected an integer in [0, 50]")
-    return Query(str(chain), start, end, tris, np.array(eta_values), solver, precision, steps)
+    steps = _integer(data.get("newton_steps", -1), f"{where}.newton_steps", -1, 50)
+    pieces = _integer(data.get("pieces", 128), f"{where}.pieces", 1, 100000)
+    iterations = _integer(data.get("iterations", 16), f"{where}.iterations", 0, 60)
+    truncation = _number(data.get("truncation", 1e-9), f"{where}.truncation")
+    if not 0 <= truncation < 1:
+        raise QueryError(f"{where}.truncation: expected a value in [0, 1), got {truncation}")
+    return Query(
+        str(chain),
+        start,
+        end,
+        tris,
+        np.array(eta_values),
+        solver,
+        precision,
+        steps,
+        pieces,
+        iterations,
+        truncation,
+    )
+
+
+def _integer(value: Any, where: str, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise QueryError(f"{where}: expected an integer in [{max(lo, 0)}, {hi}]")
+    return value
 
 
 def load_queries(text: str, source: str, available: list[str]) -> tuple[list[Query], bool]:

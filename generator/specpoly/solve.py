@@ -10,8 +10,14 @@ from .query import Query
 
 
 def resolve_solver(query: Query) -> str:
-    """The solver `auto` stands for: the expanded determinant for single-vertex chains."""
-    return "expand" if query.solver == "auto" else query.solver
+    """The solver `auto` stands for.
+
+    The expanded determinant for single-vertex chains, whose Bézout matrices are small enough to
+    unroll; bisection for longer ones.
+    """
+    if query.solver != "auto":
+        return query.solver
+    return "expand" if len(query.chain) == 1 else "bisection"
 
 
 def solve(query: Query) -> dict[str, Any]:
@@ -30,6 +36,10 @@ def solve(query: Query) -> dict[str, Any]:
         query.eta[None],
         precision=query.precision,
         newton_steps=query.newton_steps,
+        solver=query.solver,
+        pieces=query.pieces,
+        iterations=query.iterations,
+        truncation=query.truncation,
     )
     seconds = time.perf_counter() - begin
     stats = dict(result["stats"])

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <memory>
 
+#include "specpoly/bisection.hpp"
 #include "specpoly/phases.hpp"
 
 namespace specpoly {
@@ -47,8 +48,49 @@ void run_phase(const Phases<Scalar>& p, TupleState<Scalar>& s, int phase) {
   }
 }
 
+// Chains without unrolled kernels run the bisection solver, timed as one phase after packing
+// (it evaluates the coefficient kernel once per square-root bin).
+template <typename Scalar>
+BenchResult bench_bisection(const std::vector<Query>& queries, const Options& options,
+                            int repeats) {
+  std::vector<Phases<Scalar>> phases;
+  phases.reserve(queries.size());
+  for (const Query& q : queries) phases.emplace_back(q, options);
+  auto state = std::make_unique<TupleState<Scalar>>();
+  std::vector<double> pack, solve;
+  BenchResult result;
+  for (int r = 0; r <= repeats; ++r) {
+    double t_pack = 0, t_solve = 0;
+    long paths = 0;
+    for (size_t i = 0; i < phases.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      phases[i].pack(*state);
+      const auto t1 = std::chrono::steady_clock::now();
+      solve_by_bisection(queries[i], options, phases[i], *state);
+      const auto t2 = std::chrono::steady_clock::now();
+      t_pack += std::chrono::duration<double>(t1 - t0).count();
+      t_solve += std::chrono::duration<double>(t2 - t1).count();
+      paths += long(state->result.paths.size());
+    }
+    if (r == 0) continue;
+    pack.push_back(t_pack * 1e6 / double(phases.size()));
+    solve.push_back(t_solve * 1e6 / double(phases.size()));
+    result.paths = paths;
+  }
+  result.phases = {{"pack", median(pack)}, {"bisection", median(solve)}};
+  std::vector<double> totals;
+  for (int r = 0; r < repeats; ++r) totals.push_back(pack[r] + solve[r]);
+  result.us_per_tuple = median(totals);
+  result.tuples = static_cast<int>(queries.size());
+  result.repeats = repeats;
+  return result;
+}
+
 template <typename Scalar>
 BenchResult bench_typed(const std::vector<Query>& queries, const Options& options, int repeats) {
+  const ChainKernels<Scalar>* kernels = find_chain<Scalar>(queries.at(0).chain);
+  if (kernels && (!kernels->determinant || options.solver == Solver::kBisection))
+    return bench_bisection<Scalar>(queries, options, repeats);
   std::vector<Phases<Scalar>> phases;
   phases.reserve(queries.size());
   for (const Query& q : queries) phases.emplace_back(q, options);

@@ -1,0 +1,81 @@
+"""Multi-vertex chains end to end: generated dense kernels, bisection, exact polish, validation.
+
+Ground truth is forward tracing (plant_chain); every returned path must pass the independent
+numpy physics check at every vertex. The kernels themselves are checked against the derivation
+evaluated over plain floats at random (u, v), a path that shares nothing with the dense printer.
+"""
+
+import numpy as np
+import pytest
+
+from specpoly import layout
+from specpoly.chain import Chain
+from specpoly.derivation import derive
+from specpoly.forward import as_batch, plant_chain
+from specpoly.physics import check_path
+
+# chain: (cases, minimum recall) at the default bisection settings (128 pieces, 16 halvings),
+# just under what they measure today (RT 0.967, RRR 0.775). Recall below 1 comes from roots of
+# det R(v) closer together than one piece (RT reaches 0.993 with 512 pieces) and, for RRR's
+# 56x56 matrices, from losses not yet diagnosed; issue 3 stays open on these figures. No path is
+# ever reported wrongly.
+CASES = {"RR": (200, 0.98), "RT": (150, 0.96), "TR": (40, 0.95), "TT": (30, 0.9), "RRR": (40, 0.75)}
+
+
+@pytest.mark.parametrize("chain", sorted(CASES))
+def test_planted_multi_vertex_paths(rt, chain):
+    count, minimum = CASES[chain]
+    rng = np.random.default_rng(11)
+    cases = [plant_chain(rng, chain) for _ in range(count)]
+    answers = rt.solve_batch(chain, *as_batch(cases))
+    found = 0
+    for case, answer in zip(cases, answers):
+        hit = False
+        for path in answer["paths"]:
+            positions = [np.array(v["position"]) for v in path["vertices"]]
+            assert len(positions) == len(chain)
+            ok, why = check_path(
+                chain,
+                case.start,
+                case.end,
+                list(case.triangles),
+                list(case.eta),
+                positions,
+                1e-5,
+                1e-7,
+                1e-6,
+            )
+            assert ok, why
+            hit |= all(np.linalg.norm(p - q) < 1e-6 for p, q in zip(positions, case.positions))
+        found += hit
+    assert found / count >= minimum, f"recall {found / count:.3f}"
+
+
+class FloatRing:
+    def __init__(self, values, u, v):
+        self.values, self.u, self.v = values, u, v
+
+    def input(self, name):
+        return self.values[name]
+
+
+@pytest.mark.parametrize("chain", ["RR", "RT", "TR", "TT", "RRR"])
+def test_dense_kernels_match_the_derivation(rt, chain):
+    info = rt.chain_info(chain)
+    rng = np.random.default_rng(3)
+    names = layout.input_names(len(chain))
+    for _ in range(3):
+        row = rng.uniform(-1, 1, size=len(names))
+        values = dict(zip(names, row))
+        out = rt.evaluate_kernels(chain, row[None], "double")
+        for _ in range(4):
+            u, v = rng.uniform(0, 1, size=2)
+            exact = derive(Chain.parse(chain), FloatRing(values, u, v))
+            for name, terms, truth in (
+                ("a", info["a_terms"], exact.a),
+                ("b", info["b_terms"], exact.b),
+            ):
+                c = out[name][0]
+                value = sum(c[k] * u**i * v**j for k, (i, j) in enumerate(terms))
+                size = sum(abs(c[k] * u**i * v**j) for k, (i, j) in enumerate(terms))
+                assert abs(value - truth) <= 1e-12 * size, (name, value, truth)
