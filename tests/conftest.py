@@ -26,3 +26,13 @@ def run_cli(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess
     return subprocess.run(
         command + list(args), input=stdin, capture_output=True, text=True, timeout=600
     )
+
+
+class FloatRing:
+    """The derivation's ring over plain floats, at one point (u, v)."""
+
+    def __init__(self, values: dict, u: float, v: float) -> None:
+        self.values, self.u, self.v = values, u, v
+
+    def input(self, name: str) -> float:
+        return self.values[name]

@@ -9,19 +9,12 @@ rounding: this checks the mapping, the refraction formula and its sign conventio
 import numpy as np
 import pytest
 
+from conftest import FloatRing
 from specpoly import layout
 from specpoly.chain import Chain
 from specpoly.derivation import UnsupportedChain, derive
 from specpoly.forward import plant_chain
 from specpoly.pipeline import compile_chain
-
-
-class FloatRing:
-    def __init__(self, values, u, v):
-        self.values, self.u, self.v = values, u, v
-
-    def input(self, name):
-        return self.values[name]
 
 
 def _inputs(case):

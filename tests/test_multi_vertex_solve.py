@@ -8,6 +8,7 @@ evaluated over plain floats at random (u, v), a path that shares nothing with th
 import numpy as np
 import pytest
 
+from conftest import FloatRing
 from specpoly import layout
 from specpoly.chain import Chain
 from specpoly.derivation import derive
@@ -49,14 +50,6 @@ def test_planted_multi_vertex_paths(rt, chain):
             hit |= all(np.linalg.norm(p - q) < 1e-6 for p, q in zip(positions, case.positions))
         found += hit
     assert found / count >= minimum, f"recall {found / count:.3f}"
-
-
-class FloatRing:
-    def __init__(self, values, u, v):
-        self.values, self.u, self.v = values, u, v
-
-    def input(self, name):
-        return self.values[name]
 
 
 @pytest.mark.parametrize("chain", ["RR", "RT", "TR", "TT", "RRR"])

@@ -161,6 +161,11 @@ def markdown_report(results: list[dict[str, Any]], command: str) -> str:
         "Float is not faster yet: the kernels run one tuple at a time, so single precision "
         "buys no extra lanes; batched SIMD evaluation is where it will pay.",
         "",
+        "Multi-vertex chains run the bisection solver (128 pieces, 16 halvings, six square-root "
+        "bins when the first vertex refracts) on fewer tuples, timed as one phase. Their "
+        "targets (RR ≤ 50 µs, RT ≤ 300 µs, TR ≤ 2 ms, TT ≤ 5 ms with recall ≥ 99.9%) are not "
+        "met yet; the authors' RR bisection costs 0.6–1.0 ms at 98.4% recall on this machine.",
+        "",
         "| " + " | ".join(header) + " |",
         "|" + "|".join("---:" for _ in header) + "|",
     ]

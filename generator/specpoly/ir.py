@@ -164,10 +164,10 @@ class Kernel:
                 count.neg += 1
         return count
 
-    def evaluate(self, arrays: Mapping[str, Sequence]) -> dict[str, list]:
-        """Runs the kernel on concrete arrays (exact rationals or floats)."""
+    def evaluate(self, arrays: Mapping[str, Sequence], modulus: int = 0) -> dict[str, list]:
+        """Runs the kernel on concrete arrays (exact rationals or floats, or residues)."""
         values = {name: arrays[array][index] for name, array, index in self.inputs}
-        results = evaluate(self.builder, [node for _, _, node in self.outputs], values)
+        results = evaluate(self.builder, [node for _, _, node in self.outputs], values, modulus)
         out: dict[str, list] = {}
         for (array, index, _), value in zip(self.outputs, results):
             column = out.setdefault(array, [])
@@ -194,8 +194,18 @@ def live_nodes(builder: Builder, roots: Sequence[int]) -> list[int]:
     return sorted(live)
 
 
-def evaluate(builder: Builder, outputs: Sequence[int], values: Mapping[str, Fraction]) -> list:
-    """Evaluates nodes in exact arithmetic (or any number type the inputs carry)."""
+# A Mersenne prime: evaluation modulo it tests identical vanishing (Schwartz-Zippel) without the
+# coefficient growth of exact rationals.
+PRIME = 2**61 - 1
+
+
+def evaluate(
+    builder: Builder, outputs: Sequence[int], values: Mapping[str, object], modulus: int = 0
+) -> list:
+    """Evaluates nodes in the inputs' number type, or modulo `modulus` when it is non-zero.
+
+    Exact rationals give ground truth; residues modulo a prime give a fast identically-zero test.
+    """
     needed = live_nodes(builder, outputs)
     result: dict[int, object] = {}
     nodes = builder.nodes
@@ -203,7 +213,10 @@ def evaluate(builder: Builder, outputs: Sequence[int], values: Mapping[str, Frac
         node = nodes[x]
         kind = node[0]
         if kind == "const":
-            result[x] = node[1]
+            c = node[1]
+            result[x] = (
+                c.numerator % modulus * pow(c.denominator, -1, modulus) % modulus if modulus else c
+            )
         elif kind == "input":
             result[x] = values[node[1]]
         elif kind == "add":
@@ -212,31 +225,11 @@ def evaluate(builder: Builder, outputs: Sequence[int], values: Mapping[str, Frac
             result[x] = result[node[1]] * result[node[2]]
         else:
             result[x] = -result[node[1]]
+        if modulus and kind in ("add", "mul", "neg"):
+            result[x] %= modulus
     return [result[x] for x in outputs]
-
-
-# A Mersenne prime: evaluation modulo it tests identical vanishing (Schwartz-Zippel) without the
-# coefficient growth of exact rationals.
-PRIME = 2**61 - 1
 
 
 def evaluate_mod(builder: Builder, outputs: Sequence[int], values: Mapping[str, int]) -> list[int]:
     """Evaluates nodes modulo PRIME; inputs are residues."""
-    needed = live_nodes(builder, outputs)
-    result: dict[int, int] = {}
-    nodes = builder.nodes
-    for x in needed:
-        node = nodes[x]
-        kind = node[0]
-        if kind == "const":
-            c = node[1]
-            result[x] = c.numerator % PRIME * pow(c.denominator, -1, PRIME) % PRIME
-        elif kind == "input":
-            result[x] = values[node[1]]
-        elif kind == "add":
-            result[x] = (result[node[1]] + result[node[2]]) % PRIME
-        elif kind == "mul":
-            result[x] = result[node[1]] * result[node[2]] % PRIME
-        else:
-            result[x] = -result[node[1]] % PRIME
-    return [result[x] for x in outputs]
+    return evaluate(builder, outputs, values, PRIME)

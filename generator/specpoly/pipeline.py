@@ -163,14 +163,7 @@ def _determinant_kernel(bezout: Kernel, size: int, degree: int) -> Kernel:
 
 
 def _run_mod(kernel: Kernel, arrays: dict[str, list[int]]) -> dict[str, list[int]]:
-    values = {name: arrays[array][index] for name, array, index in kernel.inputs}
-    results = evaluate_mod(kernel.builder, [node for _, _, node in kernel.outputs], values)
-    out: dict[str, list[int]] = {}
-    for (array, index, _), value in zip(kernel.outputs, results):
-        column = out.setdefault(array, [])
-        column.extend([0] * (index + 1 - len(column)))
-        column[index] = value
-    return out
+    return kernel.evaluate(arrays, PRIME)
 
 
 def _trim_determinant(chain: Chain, kernels: list[Kernel], rng: random.Random) -> Kernel:

@@ -138,19 +138,9 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       const int count =
           find_roots<Capacity::kSize>(cu, first.du, lo, Scalar(1) - v + Scalar(slack), us);
       for (int r = 0; r < count; ++r) {
-        Scalar u = us[r], w = v;
+        Scalar u = us[r], w = v, f[2], size[2];
         // Newton on the (possibly approximated) system, then on the exact laws.
-        for (int step = 0; step < steps; ++step) {
-          Scalar fa0, fau, fav, fas, fb0, fbu, fbv, fbs;
-          fa.evaluate(u, w, fa0, fau, fav, fas);
-          fb.evaluate(u, w, fb0, fbu, fbv, fbs);
-          const Scalar j = fau * fbv - fav * fbu;
-          if (!(abs(j) > Scalar(0))) break;
-          const Scalar du = (fa0 * fbv - fb0 * fav) / j, dv = (fb0 * fau - fa0 * fbu) / j;
-          if (!(abs(du) < Scalar(0.25) && abs(dv) < Scalar(0.25))) break;
-          u -= du;
-          w -= dv;
-        }
+        newton_polish(fa, fb, steps, u, w, f, size);
         ++s.result.stats.candidates;
         double ud = double(u), vd = double(w);
         if (!polish_chain(query, ud, vd, steps + 1) || !trace_chain(query, ud, vd, path)) {

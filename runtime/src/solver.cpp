@@ -246,28 +246,14 @@ template <typename Scalar>
 void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const Bivariate<Scalar>& fa,
                                    const Bivariate<Scalar>& fb, Scalar u, Scalar v) const {
   using std::abs;
-  Scalar a, au, av, sa, b, bu, bv, sb;
-  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-  const Scalar rounding = Scalar(16) * eps;
-  fa.evaluate(u, v, a, au, av, sa);
-  fb.evaluate(u, v, b, bu, bv, sb);
-  for (int step = 0; step < newton_steps_; ++step) {
-    // At the rounding level of both constraints a step can only add noise.
-    if (abs(a) <= rounding * sa && abs(b) <= rounding * sb) break;
-    const Scalar j = au * bv - av * bu;
-    if (!(abs(j) > Scalar(0))) break;
-    const Scalar du = (a * bv - b * av) / j, dv = (b * au - a * bu) / j;
-    // A long step means the seed was not in this root's basin; keep the seed.
-    if (!(abs(du) < Scalar(0.25)) || !(abs(dv) < Scalar(0.25))) break;
-    u -= du;
-    v -= dv;
-    fa.evaluate(u, v, a, au, av, sa);
-    fb.evaluate(u, v, b, bu, bv, sb);
-  }
+  Scalar f[2], size[2];
+  newton_polish(fa, fb, newton_steps_, u, v, f, size);
   // Both constraints must (nearly) vanish; validation then judges the physics.
   const Scalar tolerance = Scalar(candidate_tolerance<Scalar>());
-  const Scalar noise = Scalar(64) * eps;
-  if (!(abs(a) <= tolerance * (sa + noise)) || !(abs(b) <= tolerance * (sb + noise))) return;
+  const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+  if (!(abs(f[0]) <= tolerance * (size[0] + noise)) ||
+      !(abs(f[1]) <= tolerance * (size[1] + noise)))
+    return;
   ++s.result.stats.candidates;
   const double ud = double(u), vd = double(v);
   if (!std::isfinite(ud) || !std::isfinite(vd) || !inside_triangle(ud, vd, inside_tolerance_)) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "specpoly/chain_table.hpp"
 
@@ -66,5 +67,29 @@ struct Bivariate {
     for (int k = 0; k < terms; ++k) out[e[k][0]] += c[k] * pv[e[k][1]];
   }
 };
+
+// Newton steps on a(u, v) = b(u, v) = 0 from a seed. Stops at the rounding level of both
+// constraints, or when a step is long (the seed was not in this root's basin: keep it). On return
+// f holds a and b at (u, v) and size their term sizes, for the caller's residual test.
+template <typename Scalar>
+void newton_polish(const Bivariate<Scalar>& fa, const Bivariate<Scalar>& fb, int steps, Scalar& u,
+                   Scalar& v, Scalar f[2], Scalar size[2]) {
+  using std::abs;
+  const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+  Scalar au, av, bu, bv;
+  fa.evaluate(u, v, f[0], au, av, size[0]);
+  fb.evaluate(u, v, f[1], bu, bv, size[1]);
+  for (int step = 0; step < steps; ++step) {
+    if (abs(f[0]) <= rounding * size[0] && abs(f[1]) <= rounding * size[1]) break;
+    const Scalar j = au * bv - av * bu;
+    if (!(abs(j) > Scalar(0))) break;
+    const Scalar du = (f[0] * bv - f[1] * av) / j, dv = (f[1] * au - f[0] * bu) / j;
+    if (!(abs(du) < Scalar(0.25)) || !(abs(dv) < Scalar(0.25))) break;
+    u -= du;
+    v -= dv;
+    fa.evaluate(u, v, f[0], au, av, size[0]);
+    fb.evaluate(u, v, f[1], bu, bv, size[1]);
+  }
+}
 
 }  // namespace specpoly
