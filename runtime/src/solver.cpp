@@ -243,8 +243,8 @@ void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
 }
 
 template <typename Scalar>
-void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const Bivariate<Scalar>& fa,
-                                   const Bivariate<Scalar>& fb, Scalar u, Scalar v) const {
+void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<Scalar>& fa,
+                                   const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v) const {
   using std::abs;
   Scalar f[2], size[2];
   newton_polish(fa, fb, newton_steps_, u, v, f, size);
@@ -283,7 +283,7 @@ template <typename Scalar>
 void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   using std::abs;
   const ChainKernels<Scalar>& k = *kernels_;
-  const Bivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
+  const ExpandBivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
   const int da = fa.degree_u(), db = fb.degree_u();
   const Scalar slack = Scalar(inside_tolerance_);
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
@@ -293,8 +293,8 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
     // When the preferred one vanishes identically at this v, the other one supplies u.
     Scalar ca[Capacity::kSize + 1], cb[Capacity::kSize + 1], us[Capacity::kSize];
     const bool a_first = da <= db;
-    const Bivariate<Scalar>& preferred = a_first ? fa : fb;
-    const Bivariate<Scalar>& fallback = a_first ? fb : fa;
+    const ExpandBivariate<Scalar>& preferred = a_first ? fa : fb;
+    const ExpandBivariate<Scalar>& fallback = a_first ? fb : fa;
     Scalar* first = a_first ? ca : cb;
     int d_first = preferred.degree_u();
     preferred.in_u(v, first);
@@ -303,8 +303,10 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
       d_first = fallback.degree_u();
       fallback.in_u(v, first);
     }
-    // Inside the triangle u <= 1 - v; the slack lets edge paths through.
-    const int n = find_roots<Capacity::kSize>(first, d_first, -slack, Scalar(1) - v + slack, us);
+    // Inside the triangle u <= 1 - v; the slack lets edge paths through. Unrolled chains have
+    // u-degrees within kExpandSize, and the root finder's scratch is sized by its bound.
+    const int n =
+        find_roots<Capacity::kExpandSize>(first, d_first, -slack, Scalar(1) - v + slack, us);
     for (int i = 0; i < n; ++i) add_candidate(s, fa, fb, us[i], v);
   }
 }

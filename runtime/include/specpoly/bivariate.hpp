@@ -8,7 +8,9 @@
 
 namespace specpoly {
 
-template <typename Scalar>
+// MaxU and MaxV bound the exponents; the unrolled chains use small bounds so that the scratch
+// rows of an evaluation stay a few cache lines instead of being sized for the longest chain.
+template <typename Scalar, int MaxU = Capacity::kSize, int MaxV = Capacity::kVDegree>
 struct Bivariate {
   const Scalar* c;
   const int (*e)[2];
@@ -29,10 +31,9 @@ struct Bivariate {
   // gathered into rows per power of u first, so the work per term is a few multiply-adds.
   void evaluate(Scalar u, Scalar v, Scalar& f, Scalar& fu, Scalar& fv, Scalar& scale) const {
     using std::abs;
-    Scalar pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1];
+    Scalar pv[MaxV + 1], dpv[MaxV + 1];
     // Value-initialised: GCC cannot see that du never exceeds the capacity.
-    Scalar row[Capacity::kSize + 1] = {}, row_v[Capacity::kSize + 1] = {},
-                                 row_abs[Capacity::kSize + 1] = {};
+    Scalar row[MaxU + 1] = {}, row_v[MaxU + 1] = {}, row_abs[MaxU + 1] = {};
     pv[0] = Scalar(1);
     dpv[0] = Scalar(0);
     for (int j = 1; j <= dv; ++j) {
@@ -60,7 +61,7 @@ struct Bivariate {
 
   // out[i] = coefficient of u^i at this v, for i <= degree_u().
   void in_u(Scalar v, Scalar* out) const {
-    Scalar pv[Capacity::kVDegree + 1];
+    Scalar pv[MaxV + 1];
     pv[0] = Scalar(1);
     for (int i = 1; i <= dv; ++i) pv[i] = pv[i - 1] * v;
     for (int i = 0; i <= du; ++i) out[i] = Scalar(0);
@@ -71,9 +72,9 @@ struct Bivariate {
 // Newton steps on a(u, v) = b(u, v) = 0 from a seed. Stops at the rounding level of both
 // constraints, or when a step is long (the seed was not in this root's basin: keep it). On return
 // f holds a and b at (u, v) and size their term sizes, for the caller's residual test.
-template <typename Scalar>
-void newton_polish(const Bivariate<Scalar>& fa, const Bivariate<Scalar>& fb, int steps, Scalar& u,
-                   Scalar& v, Scalar f[2], Scalar size[2]) {
+template <typename Scalar, int MaxU, int MaxV>
+void newton_polish(const Bivariate<Scalar, MaxU, MaxV>& fa, const Bivariate<Scalar, MaxU, MaxV>& fb,
+                   int steps, Scalar& u, Scalar& v, Scalar f[2], Scalar size[2]) {
   using std::abs;
   const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
   Scalar au, av, bu, bv;
@@ -91,5 +92,10 @@ void newton_polish(const Bivariate<Scalar>& fa, const Bivariate<Scalar>& fb, int
     fb.evaluate(u, v, f[1], bu, bv, size[1]);
   }
 }
+
+// The bivariate view of the unrolled (single-vertex) chains; their v-exponents are bounded by the
+// total degree, which the determinant degree bounds.
+template <typename Scalar>
+using ExpandBivariate = Bivariate<Scalar, Capacity::kExpandSize, Capacity::kDetDegree>;
 
 }  // namespace specpoly

@@ -45,8 +45,8 @@ class Phases {
   int newton_steps() const { return newton_steps_; }
 
  private:
-  void add_candidate(TupleState<Scalar>& s, const Bivariate<Scalar>& fa,
-                     const Bivariate<Scalar>& fb, Scalar u, Scalar v) const;
+  void add_candidate(TupleState<Scalar>& s, const ExpandBivariate<Scalar>& fa,
+                     const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v) const;
   const Query& query_;
   const ChainKernels<Scalar>* kernels_;
   int newton_steps_;
