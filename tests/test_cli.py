@@ -156,6 +156,12 @@ def test_generate_rejects_unknown_letters():
     assert "unknown letter 'X'" in result.stderr
 
 
+def test_generate_names_an_unsupported_chain():
+    result = run_cli("generate", "--chains", "RTR", "--out", "/tmp/never-written")
+    assert result.returncode == 2
+    assert "refraction at middle vertex 1 is not supported" in result.stderr
+
+
 def test_demo_prints_paths():
     result = run_cli("demo")
     assert result.returncode == 0, result.stderr
