@@ -25,3 +25,12 @@ def test_verify_cli_prints_table_and_passes():
     assert result.returncode == 0, result.stdout + result.stderr
     for word in ("recall", "bezout", "det"):
         assert word in result.stdout
+
+
+@pytest.mark.parametrize("chain", ["RR", "RT", "TR", "TT"])
+def test_dense_kernels_match_exact_sympy(chain):
+    """Coefficients of the dense (bisection) kernels against exact SymPy polynomials."""
+    report = verify_chain(Chain.parse(chain), samples=2, precision="double", seed=9)
+    assert not report.degree_mismatches
+    assert set(report.errors) == {"a", "b"}
+    assert max(report.errors.values()) <= THRESHOLDS["double"]["a"]

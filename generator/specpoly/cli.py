@@ -106,10 +106,16 @@ def cmd_verify(args: argparse.Namespace) -> int:
                 str(chain),
                 precision,
                 str(r.samples),
-                *(f"{r.errors[k]:.1e}" for k in ("a", "b", "bezout", "det")),
-                str(r.exact_roots),
-                f"{r.recall:.4f}",
-                f"{r.root_precision:.4f}",
+                # Chains solved by bisection have no unrolled R(v) or det to compare.
+                *(
+                    f"{r.errors[k]:.1e}" if k in r.errors else "-"
+                    for k in ("a", "b", "bezout", "det")
+                ),
+                *(
+                    (str(r.exact_roots), f"{r.recall:.4f}", f"{r.root_precision:.4f}")
+                    if "det" in r.errors
+                    else ("-", "-", "-")
+                ),
                 "yes" if r.passed() else "NO",
             )
             for problem in r.degree_mismatches[:5]:
@@ -173,7 +179,7 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_solve)
 
     v = sub.add_parser("verify", help="check kernels against exact SymPy evaluation")
-    v.add_argument("--chain", default=",".join(DEFAULT_CHAINS))
+    v.add_argument("--chain", default="R,T")
     v.add_argument("--samples", type=int, default=20)
     v.add_argument("--precision", default="double,float")
     v.add_argument("--seed", type=int, default=7)

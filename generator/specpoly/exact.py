@@ -20,18 +20,23 @@ U, V, W = sympy.symbols("u v w")
 
 
 class SympyRing:
-    """The derivation's ring over exact SymPy expressions in u, v."""
-
-    u = U
-    v = V
+    """The derivation's ring over exact SymPy polynomials in (u, v) with rational coefficients."""
 
     def __init__(self, values: dict[str, Fraction]) -> None:
         self.values = values
+        self.u = sympy.Poly(U, U, V, domain="QQ")
+        self.v = sympy.Poly(V, U, V, domain="QQ")
 
-    def input(self, name: str) -> sympy.Rational:
-        """The rational value of an input."""
+    def input(self, name: str) -> sympy.Poly:
+        """The rational value of an input, as a constant polynomial."""
         x = self.values[name]
-        return sympy.Rational(x.numerator, x.denominator)
+        return sympy.Poly(sympy.Rational(x.numerator, x.denominator), U, V, domain="QQ")
+
+
+def exact_polynomials(chain: Chain, values: dict[str, Fraction]) -> tuple[sympy.Poly, sympy.Poly]:
+    """The polynomials a and b of any chain, exactly, at rational inputs."""
+    system = derive(chain, SympyRing(values))
+    return system.a, system.b
 
 
 @dataclass
@@ -54,9 +59,7 @@ def exact_system(chain: Chain, values: dict[str, Fraction]) -> ExactSystem:
     Returns:
         a, b as polynomials in (u, v); R(v) and det R(v) by independent constructions.
     """
-    system = derive(chain, SympyRing(values))
-    a = sympy.Poly(sympy.expand(system.a), U, V, domain="QQ")
-    b = sympy.Poly(sympy.expand(system.b), U, V, domain="QQ")
+    a, b = exact_polynomials(chain, values)
     n = max(a.degree(U), b.degree(U))
     aw = a.as_expr().subs(U, W)
     bw = b.as_expr().subs(U, W)

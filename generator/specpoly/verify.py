@@ -15,8 +15,9 @@ import numpy as np
 
 from . import layout, runtime
 from .chain import Chain
-from .exact import U, V, exact_roots, exact_system
-from .forward import plant_many
+from .exact import U, V, exact_polynomials, exact_roots, exact_system
+from .forward import plant_chain, plant_many
+from .sqrt_approximant import BINS
 
 # Pass criteria per precision. Coefficient errors are relative to the largest exact coefficient;
 # the determinant is a cancelling sum of minor products, so its bound is wider. A runtime root
@@ -85,8 +86,52 @@ def _dyadic(x: float) -> Fraction:
     return Fraction(round(x * DYADIC), DYADIC)
 
 
+def multi_vertex_inputs(chain: Chain, seed: int, count: int) -> list[dict[str, Fraction]]:
+    """Kernel inputs from planted paths of a longer chain, rounded to dyadic rationals.
+
+    The square-root approximant's inputs take the middle bin's coefficients and a bound mu as
+    the runtime computes it; any values exercise the kernel, and these are realistic.
+    """
+    rng = np.random.default_rng(seed)
+    inputs = []
+    for _ in range(count):
+        case = plant_chain(rng, str(chain))
+        values = dict(zip(layout.vector_names("start"), case.start))
+        values.update(zip(layout.vector_names("end"), case.end))
+        values.update(zip(layout.vector_names("axis"), [0.6, -0.48, 0.64]))
+        points = [case.start, *case.positions]
+        for i, (p, n) in enumerate(case.triangles):
+            for corner in range(3):
+                values.update(zip(layout.vector_names(f"p{i}{corner}"), p[corner]))
+                values.update(zip(layout.vector_names(f"n{i}{corner}"), n[corner]))
+            g = np.cross(p[1] - p[0], p[2] - p[0])
+            front = np.dot(g, points[i] - p[0]) >= 0
+            ratio = case.eta[i] if front else 1.0 / case.eta[i]
+            mu = max(np.dot(q - case.start, q - case.start) for q in p) * max(
+                np.dot(m, m) for m in n
+            )
+            _, _, c0, c1, d0, d1 = BINS[3]
+            scalars = {
+                "eta": ratio,
+                "inv_eta": 1 / ratio,
+                "sigma": -1.0 if front else 1.0,
+                "mu": mu,
+                "smu": np.sqrt(mu),
+                "c0": c0,
+                "c1": c1,
+                "d0": d0,
+                "d1": d1,
+            }
+            for name in layout.VERTEX_SCALARS:
+                values[layout.scalar_name(name, i)] = scalars[name]
+        inputs.append({name: _dyadic(x) for name, x in values.items()})
+    return inputs
+
+
 def sample_inputs(chain: Chain, seed: int, count: int) -> list[dict[str, Fraction]]:
     """Kernel inputs from planted single-vertex cases, rounded to dyadic rationals."""
+    if len(chain) > 1:
+        return multi_vertex_inputs(chain, seed, count)
     inputs = []
     for case in plant_many(seed, str(chain), count):
         p, n = case.triangles[0]
@@ -113,6 +158,24 @@ def _relative(generated: np.ndarray, exact: np.ndarray) -> float:
     if scale == 0:
         return float(np.max(np.abs(generated))) if generated.size else 0.0
     return float(np.max(np.abs(generated - exact)) / scale)
+
+
+def _verify_coefficients(
+    chain: Chain, points: list[dict[str, Fraction]], out: dict, info: dict, report: VerifyReport
+) -> VerifyReport:
+    """Coefficients and degrees only: chains solved by bisection have no unrolled R(v)."""
+    errors: dict[str, list[float]] = {"a": [], "b": []}
+    for k, values in enumerate(points):
+        a, b = exact_polynomials(chain, values)
+        for name, poly, terms in (("a", a, info["a_terms"]), ("b", b, info["b_terms"])):
+            truth = np.array([float(poly.coeff_monomial(U**i * V**j)) for i, j in terms])
+            errors[name].append(_relative(out[name][k], truth))
+            if poly.total_degree() != max(i + j for i, j in terms):
+                report.degree_mismatches.append(f"sample {k}: {name} degree")
+            if len(terms) != len(poly.terms()):
+                report.degree_mismatches.append(f"sample {k}: {name} has terms not generated")
+    report.errors = {name: max(values) for name, values in errors.items()}
+    return report
 
 
 def _condition(c: np.ndarray, r: float) -> float:
@@ -146,6 +209,8 @@ def verify_chain(chain: Chain, samples: int, precision: str, seed: int = 7) -> V
     size, entry = info["size"], info["entry_degree"]
     errors: dict[str, list[float]] = {"a": [], "b": [], "bezout": [], "det": []}
     base = limits["root_base"]
+    if not rt.has_expand(str(chain)):
+        return _verify_coefficients(chain, points, out, info, report)
     for k, values in enumerate(points):
         exact = exact_system(chain, values)
         degrees = {

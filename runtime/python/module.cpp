@@ -146,6 +146,9 @@ PYBIND11_MODULE(_specpoly, m) {
 
   m.def("generated_chains", &generated_chains);
 
+  m.def("has_expand",
+        [](const std::string& chain) { return chain_or_throw(chain).determinant != nullptr; });
+
   m.def("chain_info", [](const std::string& chain) {
     const auto& k = chain_or_throw(chain);
     py::dict d;
