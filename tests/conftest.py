@@ -36,3 +36,20 @@ class FloatRing:
 
     def input(self, name: str) -> float:
         return self.values[name]
+
+
+def physical(case, positions, law: float, plane: float, inside: float) -> tuple[bool, str]:
+    """The independent physics check of a path for a planted case's query."""
+    from specpoly.physics import check_path
+
+    return check_path(
+        case.chain,
+        case.start,
+        case.end,
+        list(case.triangles),
+        list(case.eta),
+        positions,
+        law,
+        plane,
+        inside,
+    )

@@ -8,8 +8,8 @@ docs/accuracy.md); the thresholds sit just under the measured figures, so a regr
 import numpy as np
 import pytest
 
+from conftest import physical
 from specpoly.forward import PlantedCase, as_batch, plant, plant_many
-from specpoly.physics import check_path
 
 TOLERANCES = {
     # match distance of the planted vertex, law, plane and barycentric slack of the physics check
@@ -33,17 +33,7 @@ def _score(rt, cases: list[PlantedCase], chain: str, precision: str):
         total += len(positions)
         found += any(np.linalg.norm(p - case.positions[0]) <= tol["match"] for p in positions)
         for p in positions:
-            ok, why = check_path(
-                chain,
-                case.start,
-                case.end,
-                list(case.triangles),
-                list(case.eta),
-                [p],
-                tol["law"],
-                tol["plane"],
-                tol["inside"],
-            )
+            ok, why = physical(case, [p], tol["law"], tol["plane"], tol["inside"])
             if not ok:
                 invalid.append(why)
         uvs = np.array([p["vertices"][0]["uv"] for p in answer["paths"]]).reshape(-1, 2)

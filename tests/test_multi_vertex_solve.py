@@ -8,12 +8,11 @@ evaluated over plain floats at random (u, v), a path that shares nothing with th
 import numpy as np
 import pytest
 
-from conftest import FloatRing
+from conftest import FloatRing, physical
 from specpoly import layout
 from specpoly.chain import Chain
 from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
-from specpoly.physics import check_path
 
 # chain: (cases, minimum recall) at the default bisection settings (128 pieces, 16 halvings),
 # just under what they measure today (RT 0.967, RRR 0.775). Recall below 1 comes from roots of
@@ -35,17 +34,7 @@ def test_planted_multi_vertex_paths(rt, chain):
         for path in answer["paths"]:
             positions = [np.array(v["position"]) for v in path["vertices"]]
             assert len(positions) == len(chain)
-            ok, why = check_path(
-                chain,
-                case.start,
-                case.end,
-                list(case.triangles),
-                list(case.eta),
-                positions,
-                1e-5,
-                1e-7,
-                1e-6,
-            )
+            ok, why = physical(case, positions, 1e-5, 1e-7, 1e-6)
             assert ok, why
             hit |= all(np.linalg.norm(p - q) < 1e-6 for p, q in zip(positions, case.positions))
         found += hit
