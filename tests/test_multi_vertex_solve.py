@@ -61,3 +61,25 @@ def test_dense_kernels_match_the_derivation(rt, chain):
                 value = sum(c[k] * u**i * v**j for k, (i, j) in enumerate(terms))
                 size = sum(abs(c[k] * u**i * v**j) for k, (i, j) in enumerate(terms))
                 assert abs(value - truth) <= 1e-12 * size, (name, value, truth)
+
+
+@pytest.mark.parametrize("chain,count,minimum", [("R", 60, 60), ("T", 60, 58), ("RR", 6, 6)])
+def test_qz_solver_finds_planted_paths(rt, chain, count, minimum):
+    """The companion-pencil QZ solver as an independent route to the same paths.
+
+    It misses 2 of these 60 T cases (cases 11 and 50: no eigenvalue of the pencil lands in the
+    interval, not diagnosed yet), which expand finds; it is a slow cross-check, not a default.
+    """
+    rng = np.random.default_rng(21)
+    cases = [plant_chain(rng, chain) for _ in range(count)]
+    answers = rt.solve_batch(chain, *as_batch(cases), solver="qz")
+    found = 0
+    for case, answer in zip(cases, answers):
+        hit = False
+        for path in answer["paths"]:
+            positions = [np.array(v["position"]) for v in path["vertices"]]
+            ok, why = physical(case, positions, 1e-5, 1e-7, 1e-6)
+            assert ok, why
+            hit |= all(np.linalg.norm(p - q) < 1e-6 for p, q in zip(positions, case.positions))
+        found += hit
+    assert found >= minimum

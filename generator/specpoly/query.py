@@ -15,7 +15,7 @@ import numpy as np
 
 from .chain import Chain, ChainError
 
-SOLVERS = ("auto", "expand", "bisection")
+SOLVERS = ("auto", "expand", "bisection", "qz")
 PRECISIONS = ("double", "float")
 # Larger magnitudes overflow the squared lengths and polynomial coefficients in double.
 MAX_MAGNITUDE = 1e100

@@ -29,7 +29,8 @@ Solver parse_solver(const std::string& name) {
   if (name == "auto") return Solver::kAuto;
   if (name == "expand") return Solver::kExpand;
   if (name == "bisection") return Solver::kBisection;
-  throw QueryError("solver: unknown value '" + name + "' (expected auto, expand or bisection)");
+  if (name == "qz") return Solver::kQz;
+  throw QueryError("solver: unknown value '" + name + "' (expected auto, expand, bisection or qz)");
 }
 
 Options make_options(int newton_steps, double inside_tolerance, double law_tolerance) {

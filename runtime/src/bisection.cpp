@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <vector>
 
@@ -70,6 +71,77 @@ int det_sign(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar v) {
   return sign;
 }
 
+// Real eigenvalues in [lo, hi] of the matrix polynomial R(v) = sum_k R_k v^k, from its companion
+// pencil (A - v B) with Eigen's real QZ (at most 100 iterations). The coefficient matrices come
+// from the same Chionh-Zhang-Goldman recurrence, on polynomial entries.
+template <typename Scalar>
+void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Scalar hi,
+              std::vector<Scalar>& roots) {
+  using Poly = std::vector<double>;
+  auto row = [](const Rows<Scalar>& r, int i) {
+    Poly p(size_t(r.dv) + 1, 0.0);
+    if (i <= r.du)
+      for (int j = 0; j <= r.dv; ++j) p[size_t(j)] = double(r.c[size_t(i) * (r.dv + 1) + j]);
+    return p;
+  };
+  auto mul = [](const Poly& x, const Poly& y) {
+    Poly out(x.size() + y.size() - 1, 0.0);
+    for (size_t i = 0; i < x.size(); ++i)
+      for (size_t j = 0; j < y.size(); ++j) out[i + j] += x[i] * y[j];
+    return out;
+  };
+  auto axpy = [](Poly x, double s, const Poly& y) {
+    if (x.size() < y.size()) x.resize(y.size(), 0.0);
+    for (size_t i = 0; i < y.size(); ++i) x[i] += s * y[i];
+    return x;
+  };
+  std::vector<Poly> ar(size_t(n) + 1), br(size_t(n) + 1);
+  for (int i = 0; i <= n; ++i) ar[size_t(i)] = row(a, i), br[size_t(i)] = row(b, i);
+  const size_t count = static_cast<size_t>(n);
+  std::vector<std::vector<Poly>> r(count, std::vector<Poly>(count));
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) r[i][j] = axpy(mul(ar[i], br[j + 1]), -1.0, mul(br[i], ar[j + 1]));
+  for (int i = 1; i < n - 1; ++i)
+    for (int j = i; j < n - 1; ++j) r[i][j] = axpy(r[i][j], 1.0, r[i - 1][j + 1]);
+  int d = 0;
+  double scale = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j)
+      for (size_t k = 0; k < r[i][j].size(); ++k) scale = std::max(scale, std::abs(r[i][j][k]));
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j)
+      for (size_t k = 0; k < r[i][j].size(); ++k)
+        if (std::abs(r[i][j][k]) > 1e-14 * scale) d = std::max(d, int(k));
+  if (d < 1) return;
+  auto coefficient = [&](int i, int j, int k) {
+    const Poly& p = i <= j ? r[i][j] : r[j][i];
+    return size_t(k) < p.size() ? p[size_t(k)] : 0.0;
+  };
+  // First companion form: A x = v B x with blocks [0 I; ...; -R0 -R1 ... -R(d-1)], B = diag(I, Rd).
+  const int size = n * d;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(size, size), B = Eigen::MatrixXd::Identity(size, size);
+  for (int blk = 0; blk + 1 < d; ++blk)
+    for (int i = 0; i < n; ++i) A(blk * n + i, (blk + 1) * n + i) = 1.0;
+  for (int k = 0; k < d; ++k)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A((d - 1) * n + i, k * n + j) = -coefficient(i, j, k);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) B((d - 1) * n + i, (d - 1) * n + j) = coefficient(i, j, d);
+  Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
+  ges.setMaxIterations(100);
+  ges.compute(A, B, false);
+  if (ges.info() != Eigen::Success) return;
+  for (Eigen::Index i = 0; i < size; ++i) {
+    const std::complex<double> alpha = ges.alphas()(i);
+    const double beta = ges.betas()(i);
+    if (!(std::abs(beta) > 0)) continue;
+    const std::complex<double> v = alpha / beta;
+    // A double root can come out as a complex pair a rounding away from the real axis.
+    if (std::abs(v.imag()) > 1e-6 * (1 + std::abs(v.real()))) continue;
+    if (v.real() >= double(lo) && v.real() <= double(hi)) roots.push_back(Scalar(v.real()));
+  }
+}
+
 }  // namespace
 
 template <typename Scalar>
@@ -102,9 +174,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const int m = std::max(1, options.pieces);
     const Scalar lo = Scalar(-slack), hi = Scalar(1 + slack);
     std::vector<Scalar> roots;
+    if (options.solver == Solver::kQz) qz_roots(ra, rb, n, lo, hi, roots);
     Scalar v0 = lo;
-    int s0 = det_sign(ra, rb, n, v0);
-    for (int piece = 1; piece <= m; ++piece) {
+    int s0 = options.solver == Solver::kQz ? 1 : det_sign(ra, rb, n, v0);
+    for (int piece = 1; piece <= (options.solver == Solver::kQz ? 0 : m); ++piece) {
       const Scalar v1 = lo + (hi - lo) * Scalar(piece) / Scalar(m);
       const int s1 = det_sign(ra, rb, n, v1);
       if (s0 == 0) roots.push_back(v0);

@@ -25,8 +25,9 @@ struct Query {
 enum class Precision { kFloat, kDouble };
 
 // expand: roots of the unrolled det R(v) (single-vertex chains). bisection: signs of det R(v)
-// by LU of the numerically built Bézout matrix on m pieces, then I halvings (any chain).
-enum class Solver { kAuto, kExpand, kBisection };
+// by LU of the numerically built Bézout matrix on m pieces, then I halvings (any chain). qz: real
+// generalised eigenvalues of the companion pencil of R(v) (any chain; slow, a cross-check).
+enum class Solver { kAuto, kExpand, kBisection, kQz };
 
 struct Options {
   Solver solver = Solver::kAuto;
