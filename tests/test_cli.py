@@ -165,8 +165,9 @@ def test_generate_names_an_unsupported_chain():
 def test_demo_prints_paths():
     result = run_cli("demo")
     assert result.returncode == 0, result.stderr
-    assert result.stdout.count("path(s)") == 4
+    assert result.stdout.count("path(s)") == 5
     assert "3 path(s)" in result.stdout
+    assert "solver bisection" in result.stdout
 
 
 def test_bench_json_contract():

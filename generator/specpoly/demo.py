@@ -11,6 +11,24 @@ from .solve import solve
 
 EXAMPLES = [
     (
+        "two curved mirrors: a two-bounce path, found by bisection on a 15x15 Bezout matrix",
+        {
+            "chain": "RR",
+            "start": [-1.37, -1.77, 1.66],
+            "end": [-2.1, 0.94, -0.84],
+            "triangles": [
+                {
+                    "p": [[-0.48, -0.4, 0.63], [-0.82, 0.2, 0.46], [-0.62, -0.89, -0.45]],
+                    "n": [[-1.02, -0.27, 0.27], [-0.64, -0.36, 0.26], [-0.93, -0.34, 0.22]],
+                },
+                {
+                    "p": [[-1.65, 0.02, 0.54], [-1.99, -0.18, -0.2], [-2.15, 0.8, -0.25]],
+                    "n": [[-0.95, -0.55, 0.84], [-0.85, -0.13, 0.71], [-1.3, -0.59, 0.82]],
+                },
+            ],
+        },
+    ),
+    (
         "flat mirror: one path, mirror image of the start",
         {
             "chain": "R",
@@ -78,16 +96,16 @@ def run_demo(console: Console) -> None:
         for column in ("path", "position", "uv", "residual"):
             table.add_column(column)
         for i, path in enumerate(answer["paths"]):
-            vertex = path["vertices"][0]
-            table.add_row(
-                str(i),
-                "(" + ", ".join(f"{x:+.6f}" for x in vertex["position"]) + ")",
-                "(" + ", ".join(f"{x:.6f}" for x in vertex["uv"]) + ")",
-                f"{path['residual']:.1e}",
-            )
+            for k, vertex in enumerate(path["vertices"]):
+                table.add_row(
+                    str(i) if k == 0 else "",
+                    "(" + ", ".join(f"{x:+.6f}" for x in vertex["position"]) + ")",
+                    "(" + ", ".join(f"{x:.6f}" for x in vertex["uv"]) + ")",
+                    f"{path['residual']:.1e}" if k == 0 else "",
+                )
         console.print(table)
         console.print(
-            f"  {len(answer['paths'])} path(s); det degree {stats['det_degree']}, "
+            f"  {len(answer['paths'])} path(s); solver {stats['solver']}, "
             f"Bézout {stats['bezout_size']}x{stats['bezout_size']}"
             f"{' (reduced degree)' if stats['reduced_degree'] else ''}, "
             f"{stats['v_roots']} root(s) of det R(v), {stats['candidates']} candidate(s), "
