@@ -9,6 +9,7 @@
 
 #include "specpoly/bivariate.hpp"
 #include "specpoly/forward_trace.hpp"
+#include "specpoly/reduced_resultant.hpp"
 #include "specpoly/roots.hpp"
 
 namespace specpoly {
@@ -78,31 +79,14 @@ template <typename Scalar>
 void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Scalar hi,
               std::vector<Scalar>& roots) {
   using Poly = std::vector<double>;
-  auto row = [](const Rows<Scalar>& r, int i) {
-    Poly p(size_t(r.dv) + 1, 0.0);
-    if (i <= r.du)
-      for (int j = 0; j <= r.dv; ++j) p[size_t(j)] = double(r.c[size_t(i) * (r.dv + 1) + j]);
-    return p;
-  };
-  auto mul = [](const Poly& x, const Poly& y) {
-    Poly out(x.size() + y.size() - 1, 0.0);
-    for (size_t i = 0; i < x.size(); ++i)
-      for (size_t j = 0; j < y.size(); ++j) out[i + j] += x[i] * y[j];
+  auto rows = [n](const Rows<Scalar>& r) {
+    std::vector<Poly> out(size_t(n) + 1);
+    for (int i = 0; i <= std::min(n, r.du); ++i)
+      for (int j = 0; j <= r.dv; ++j)
+        out[size_t(i)].push_back(double(r.c[size_t(i) * (r.dv + 1) + j]));
     return out;
   };
-  auto axpy = [](Poly x, double s, const Poly& y) {
-    if (x.size() < y.size()) x.resize(y.size(), 0.0);
-    for (size_t i = 0; i < y.size(); ++i) x[i] += s * y[i];
-    return x;
-  };
-  std::vector<Poly> ar(size_t(n) + 1), br(size_t(n) + 1);
-  for (int i = 0; i <= n; ++i) ar[size_t(i)] = row(a, i), br[size_t(i)] = row(b, i);
-  const size_t count = static_cast<size_t>(n);
-  std::vector<std::vector<Poly>> r(count, std::vector<Poly>(count));
-  for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) r[i][j] = axpy(mul(ar[i], br[j + 1]), -1.0, mul(br[i], ar[j + 1]));
-  for (int i = 1; i < n - 1; ++i)
-    for (int j = i; j < n - 1; ++j) r[i][j] = axpy(r[i][j], 1.0, r[i - 1][j + 1]);
+  const auto r = bezout_polynomials(rows(a), rows(b), n);
   int d = 0;
   double scale = 0;
   for (int i = 0; i < n; ++i)
@@ -114,7 +98,7 @@ void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Sc
         if (std::abs(r[i][j][k]) > 1e-14 * scale) d = std::max(d, int(k));
   if (d < 1) return;
   auto coefficient = [&](int i, int j, int k) {
-    const Poly& p = i <= j ? r[i][j] : r[j][i];
+    const Poly& p = r[i][j];
     return size_t(k) < p.size() ? p[size_t(k)] : 0.0;
   };
   // First companion form: A x = v B x with blocks [0 I; ...; -R0 -R1 ... -R(d-1)], B = diag(I, Rd).
@@ -152,7 +136,6 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   const bool approximant = k.length > 1 && query.chain[0] == 'T';
   const int bins = approximant ? generated::kSqrtBinCount : 1;
   const double slack = phases.inside_tolerance();
-  const double same = sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-5;
   const int steps = phases.newton_steps();
   std::vector<PathVertex> path;
   for (int bin = 0; bin < bins; ++bin) {
@@ -226,15 +209,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
           ++s.result.stats.rejected;
           continue;
         }
-        bool duplicate = false;
-        for (Path& p : s.result.paths) {
-          if (std::abs(p.vertices[0].u - ud) < same && std::abs(p.vertices[0].v - vd) < same) {
-            if (verdict.residual < p.residual) p = Path{path, verdict.residual};
-            duplicate = true;
-            break;
-          }
-        }
-        if (!duplicate) s.result.paths.push_back(Path{path, verdict.residual});
+        add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
       }
     }
   }

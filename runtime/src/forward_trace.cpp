@@ -5,27 +5,6 @@
 namespace specpoly {
 namespace {
 
-// Index in over index out for light arriving at triangle t from point `from`.
-double index_ratio(const Triangle& t, const Vec3<double>& from, const Vec3<double>& x, double eta) {
-  const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
-  return dot(g, from - x) > 0 ? 1 / eta : eta;
-}
-
-bool outgoing(char letter, const Vec3<double>& d_in, Vec3<double> n, double ratio,
-              Vec3<double>& out) {
-  n = normalize(n);
-  if (dot(n, d_in) > 0) n = -n;
-  const double cos_in = -dot(n, d_in);
-  if (letter == 'R') {
-    out = d_in + n * (2 * cos_in);
-    return true;
-  }
-  const double sin2 = ratio * ratio * (1 - cos_in * cos_in);
-  if (sin2 > 1) return false;
-  out = d_in * ratio + n * (ratio * cos_in - std::sqrt(1 - sin2));
-  return true;
-}
-
 // Mismatch of the last vertex's outgoing direction, in a frame perpendicular to it.
 bool mismatch(const Query& q, double u, double v, double r[2]) {
   std::vector<PathVertex> path;
@@ -37,8 +16,8 @@ bool mismatch(const Query& q, double u, double v, double r[2]) {
   const Vec3<double> d_in = normalize(x - from), d_out = normalize(q.end - x);
   Vec3<double> ideal;
   const double ratio = index_ratio(t, from, x, q.eta[k - 1]);
-  if (!outgoing(q.chain[k - 1], d_in, surface_normal(t, path[k - 1].u, path[k - 1].v), ratio,
-                ideal))
+  if (!specular_direction(q.chain[k - 1], d_in,
+                          normalize(surface_normal(t, path[k - 1].u, path[k - 1].v)), ratio, ideal))
     return false;
   const Vec3<double> helper =
       std::abs(d_out.x) < 0.6 ? Vec3<double>{1, 0, 0} : Vec3<double>{0, 1, 0};
@@ -61,7 +40,8 @@ bool trace_chain(const Query& q, double u, double v, std::vector<PathVertex>& ou
     if (i + 1 == q.triangles.size()) break;
     Vec3<double> w;
     const Vec3<double> d_in = normalize(x - from);
-    if (!outgoing(q.chain[i], d_in, surface_normal(t, u, v), index_ratio(t, from, x, q.eta[i]), w))
+    if (!specular_direction(q.chain[i], d_in, normalize(surface_normal(t, u, v)),
+                            index_ratio(t, from, x, q.eta[i]), w))
       return false;
     // Cramer's rule for x + s w = P0 + u' e1 + v' e2 on the next triangle's plane.
     const Triangle& next = q.triangles[i + 1];

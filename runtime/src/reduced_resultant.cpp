@@ -28,9 +28,9 @@ Poly<Scalar> axpy(const Poly<Scalar>& x, Scalar s, const Poly<Scalar>& y) {
 }  // namespace
 
 template <typename Scalar>
-void reduced_determinant(const std::vector<std::vector<Scalar>>& a_in,
-                         const std::vector<std::vector<Scalar>>& b_in, int n,
-                         std::vector<Scalar>& det) {
+std::vector<std::vector<std::vector<Scalar>>> bezout_polynomials(
+    const std::vector<std::vector<Scalar>>& a_in, const std::vector<std::vector<Scalar>>& b_in,
+    int n) {
   std::vector<Poly<Scalar>> a(a_in), b(b_in);
   a.resize(n + 1);
   b.resize(n + 1);
@@ -43,6 +43,14 @@ void reduced_determinant(const std::vector<std::vector<Scalar>>& a_in,
     for (int j = i; j < n - 1; ++j) r[i][j] = axpy(r[i][j], Scalar(1), r[i - 1][j + 1]);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) r[i][j] = r[j][i];
+  return r;
+}
+
+template <typename Scalar>
+void reduced_determinant(const std::vector<std::vector<Scalar>>& a,
+                         const std::vector<std::vector<Scalar>>& b, int n,
+                         std::vector<Scalar>& det) {
+  const auto r = bezout_polynomials(a, b, n);
   // Expansion along rows with minors memoised by their column set: O(n 2^n) products.
   const unsigned full = (1u << n) - 1;
   std::vector<Poly<Scalar>> minor(full + 1);
@@ -62,6 +70,10 @@ void reduced_determinant(const std::vector<std::vector<Scalar>>& a_in,
   if (det.empty()) det.push_back(Scalar(0));
 }
 
+template std::vector<std::vector<std::vector<float>>> bezout_polynomials<float>(
+    const std::vector<std::vector<float>>&, const std::vector<std::vector<float>>&, int);
+template std::vector<std::vector<std::vector<double>>> bezout_polynomials<double>(
+    const std::vector<std::vector<double>>&, const std::vector<std::vector<double>>&, int);
 template void reduced_determinant<float>(const std::vector<std::vector<float>>&,
                                          const std::vector<std::vector<float>>&, int,
                                          std::vector<float>&);

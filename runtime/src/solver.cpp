@@ -268,15 +268,7 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
     ++s.result.stats.rejected;
     return;
   }
-  // A root found twice (from both polynomials, or a double root) is one path.
-  const double same = sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-5;
-  for (Path& p : s.result.paths) {
-    if (std::abs(p.vertices[0].u - ud) < same && std::abs(p.vertices[0].v - vd) < same) {
-      if (verdict.residual < p.residual) p = Path{{{x, ud, vd}}, verdict.residual};
-      return;
-    }
-  }
-  s.result.paths.push_back(Path{{{x, ud, vd}}, verdict.residual});
+  add_path(s.result.paths, Path{{{x, ud, vd}}, verdict.residual}, same_path_distance<Scalar>());
 }
 
 template <typename Scalar>

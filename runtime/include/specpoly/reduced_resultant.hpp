@@ -7,6 +7,13 @@
 
 namespace specpoly {
 
+// The Chionh-Zhang-Goldman Bézout matrix with polynomial entries: a[i][j] (and b) is the
+// coefficient of u^i v^j, n the matrix size (the actual u-degree); entry [i][j][k] is the v^k
+// coefficient of R(v)[i][j], the matrix full (symmetric).
+template <typename Scalar>
+std::vector<std::vector<std::vector<Scalar>>> bezout_polynomials(
+    const std::vector<std::vector<Scalar>>& a, const std::vector<std::vector<Scalar>>& b, int n);
+
 // coefficient of u^i v^j in row-major rows[i][j]; returns det R(v) coefficients in det (resized).
 // n is the actual u-degree (matrix size), dv the largest v-degree of any coefficient row.
 template <typename Scalar>

@@ -2,6 +2,8 @@
 // (un-normalised) geometry, whatever precision produced the candidate.
 #pragma once
 
+#include <vector>
+
 #include "specpoly/query.hpp"
 
 namespace specpoly {
@@ -16,6 +18,24 @@ Vec3<double> surface_point(const Triangle& t, double u, double v);
 Vec3<double> surface_normal(const Triangle& t, double u, double v);
 
 bool inside_triangle(double u, double v, double tolerance);
+
+// Index in / index out for light reaching triangle t at x from `from`; eta = behind / front.
+double index_ratio(const Triangle& t, const Vec3<double>& from, const Vec3<double>& x, double eta);
+
+// The mirror (R) or Snell (T) direction of unit d_in at unit normal n (either orientation); false
+// on total internal reflection.
+bool specular_direction(char letter, const Vec3<double>& d_in, Vec3<double> n, double ratio,
+                        Vec3<double>& out);
+
+// Two answers closer than this in the first vertex's (u, v) are one path (found from both
+// polynomials, or as a double root).
+template <typename Scalar>
+constexpr double same_path_distance() {
+  return sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-5;
+}
+
+// Adds a path unless it repeats one already there, keeping the lower residual of the two.
+void add_path(std::vector<Path>& paths, Path path, double same);
 
 // Law at one vertex: `letter` R or T, eta = index behind / index in front.
 Verdict check_vertex(char letter, const Vec3<double>& from, const Vec3<double>& x,
