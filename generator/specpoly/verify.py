@@ -16,7 +16,7 @@ import numpy as np
 from . import layout, runtime
 from .chain import Chain
 from .exact import U, V, exact_polynomials, exact_roots, exact_system
-from .forward import plant_chain, plant_many
+from .forward import PlantedCase, plant_chain, plant_many
 from .sqrt_approximant import BINS
 
 # Pass criteria per precision. Coefficient errors are relative to the largest exact coefficient;
@@ -86,71 +86,50 @@ def _dyadic(x: float) -> Fraction:
     return Fraction(round(x * DYADIC), DYADIC)
 
 
-def multi_vertex_inputs(chain: Chain, seed: int, count: int) -> list[dict[str, Fraction]]:
-    """Kernel inputs from planted paths of a longer chain, rounded to dyadic rationals.
+def case_inputs(case: PlantedCase) -> dict[str, Fraction]:
+    """The kernel inputs of a planted case, rounded to dyadic rationals.
 
-    The square-root approximant's inputs take the middle bin's coefficients and a bound mu as
-    the runtime computes it; any values exercise the kernel, and these are realistic.
+    The square-root approximant's inputs take the middle bin's coefficients and the bound mu as
+    the runtime computes it; kernels that have no such refraction never read them.
     """
-    rng = np.random.default_rng(seed)
-    inputs = []
-    for _ in range(count):
-        case = plant_chain(rng, str(chain))
-        values = dict(zip(layout.vector_names("start"), case.start))
-        values.update(zip(layout.vector_names("end"), case.end))
-        values.update(zip(layout.vector_names("axis"), [0.6, -0.48, 0.64]))
-        points = [case.start, *case.positions]
-        for i, (p, n) in enumerate(case.triangles):
-            for corner in range(3):
-                values.update(zip(layout.vector_names(f"p{i}{corner}"), p[corner]))
-                values.update(zip(layout.vector_names(f"n{i}{corner}"), n[corner]))
-            g = np.cross(p[1] - p[0], p[2] - p[0])
-            front = np.dot(g, points[i] - p[0]) >= 0
-            ratio = case.eta[i] if front else 1.0 / case.eta[i]
-            mu = max(np.dot(q - case.start, q - case.start) for q in p) * max(
-                np.dot(m, m) for m in n
-            )
-            _, _, c0, c1, d0, d1 = BINS[3]
-            scalars = {
-                "eta": ratio,
-                "inv_eta": 1 / ratio,
-                "sigma": -1.0 if front else 1.0,
-                "mu": mu,
-                "smu": np.sqrt(mu),
-                "c0": c0,
-                "c1": c1,
-                "d0": d0,
-                "d1": d1,
-            }
-            for name in layout.VERTEX_SCALARS:
-                values[layout.scalar_name(name, i)] = scalars[name]
-        inputs.append({name: _dyadic(x) for name, x in values.items()})
-    return inputs
+    values = dict(zip(layout.vector_names("start"), case.start))
+    values.update(zip(layout.vector_names("end"), case.end))
+    axis = np.cross(case.triangles[-1][1].sum(axis=0), case.end - case.start)
+    values.update(zip(layout.vector_names("axis"), axis / np.linalg.norm(axis)))
+    points = [case.start, *case.positions]
+    _, _, c0, c1, d0, d1 = BINS[3]
+    for i, (p, n) in enumerate(case.triangles):
+        for corner in range(3):
+            values.update(zip(layout.vector_names(f"p{i}{corner}"), p[corner]))
+            values.update(zip(layout.vector_names(f"n{i}{corner}"), n[corner]))
+        g = np.cross(p[1] - p[0], p[2] - p[0])
+        front = np.dot(g, points[i] - p[0]) >= 0
+        ratio = case.eta[i] if front else 1.0 / case.eta[i]
+        mu = max(np.dot(q - case.start, q - case.start) for q in p) * max(np.dot(m, m) for m in n)
+        scalars = {
+            "eta": ratio,
+            "inv_eta": 1 / ratio,
+            "sigma": -1.0 if front else 1.0,
+            "mu": mu,
+            "smu": np.sqrt(mu),
+            "c0": c0,
+            "c1": c1,
+            "d0": d0,
+            "d1": d1,
+        }
+        for name in layout.VERTEX_SCALARS:
+            values[layout.scalar_name(name, i)] = scalars[name]
+    return {name: _dyadic(x) for name, x in values.items()}
 
 
 def sample_inputs(chain: Chain, seed: int, count: int) -> list[dict[str, Fraction]]:
-    """Kernel inputs from planted single-vertex cases, rounded to dyadic rationals."""
-    if len(chain) > 1:
-        return multi_vertex_inputs(chain, seed, count)
-    inputs = []
-    for case in plant_many(seed, str(chain), count):
-        p, n = case.triangles[0]
-        g = np.cross(p[1] - p[0], p[2] - p[0])
-        front = np.dot(g, case.start - p[0]) >= 0
-        ratio = case.eta[0] if front else 1.0 / case.eta[0]
-        axis = np.cross(n.sum(axis=0), case.end - case.start)
-        axis /= np.linalg.norm(axis)
-        values = dict(zip(layout.vector_names("start"), case.start))
-        values.update(zip(layout.vector_names("end"), case.end))
-        values.update(zip(layout.vector_names("axis"), axis))
-        for corner in range(3):
-            values.update(zip(layout.vector_names(f"p0{corner}"), p[corner]))
-            values.update(zip(layout.vector_names(f"n0{corner}"), n[corner]))
-        scalars = {"eta": ratio, "inv_eta": 1 / ratio, "sigma": -1.0 if front else 1.0}
-        for name in layout.VERTEX_SCALARS:
-            values[layout.scalar_name(name, 0)] = scalars.get(name, 1.0)
-        inputs.append({name: _dyadic(x) for name, x in values.items()})
-    return inputs
+    """Kernel inputs from planted cases of a chain, rounded to dyadic rationals."""
+    if len(chain) == 1:
+        cases = plant_many(seed, str(chain), count)
+    else:
+        rng = np.random.default_rng(seed)
+        cases = [plant_chain(rng, str(chain)) for _ in range(count)]
+    return [case_inputs(case) for case in cases]
 
 
 def _relative(generated: np.ndarray, exact: np.ndarray) -> float:
