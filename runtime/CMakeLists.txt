@@ -23,7 +23,9 @@ add_library(specpoly_runtime STATIC
   src/reduced_resultant.cpp
   src/bench.cpp
   src/bisection.cpp
-  src/forward_trace.cpp)
+  src/forward_trace.cpp
+  src/bezout_lanes.cpp
+  src/det_scan.cpp)
 target_include_directories(specpoly_runtime PUBLIC include ${SPECPOLY_ROOT}/generated)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 target_link_libraries(specpoly_runtime PUBLIC Eigen3::Eigen)

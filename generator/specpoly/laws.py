@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .vectors import Vec, add, cross, dot, scale
+from .vectors import Vec, cross, dot
 
 
 def coplanarity(d_in: Vec, d_out: Vec, n: Vec) -> Any:
@@ -35,9 +35,10 @@ def reflection_angle(d_in: Vec, d_out: Vec, n: Vec, axis: Vec) -> Any:
     plane-of-incidence normal that vanishes exactly for mirror reflection (and for its sign flip,
     which validation rejects); projecting on the runtime axis keeps the degree at 4.
     """
-    return dot(
-        axis, add(scale(cross(d_out, n), dot(d_in, n)), scale(cross(d_in, n), dot(d_out, n)))
-    )
+    # axis.(d x n) = d.(n x axis): projecting before multiplying keeps the products scalar
+    # (two polynomial products instead of six in the multi-vertex kernels).
+    tangent = cross(n, axis)
+    return dot(d_in, n) * dot(d_out, tangent) + dot(d_out, n) * dot(d_in, tangent)
 
 
 def refraction_angle(d_in: Vec, d_out: Vec, n: Vec, eta: Any) -> Any:

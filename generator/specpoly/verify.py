@@ -86,10 +86,12 @@ def _dyadic(x: float) -> Fraction:
     return Fraction(round(x * DYADIC), DYADIC)
 
 
-def case_inputs(case: PlantedCase) -> dict[str, Fraction]:
-    """The kernel inputs of a planted case, rounded to dyadic rationals.
+def case_inputs(case: PlantedCase, exact: bool = True) -> dict[str, Fraction]:
+    """The kernel inputs of a planted case, rounded to dyadic rationals when `exact`.
 
-    The square-root approximant's inputs take the middle bin's coefficients and the bound mu as
+    Rounding moves the planted path off the system's roots; diagnostics that look for the planted
+    path pass exact=False to keep the floats (as Fractions, which convert back exactly). The
+    square-root approximant's inputs take the middle bin's coefficients and the bound mu as
     the runtime computes it; kernels that have no such refraction never read them.
     """
     values = dict(zip(layout.vector_names("start"), case.start))
@@ -119,6 +121,8 @@ def case_inputs(case: PlantedCase) -> dict[str, Fraction]:
         }
         for name in layout.VERTEX_SCALARS:
             values[layout.scalar_name(name, i)] = scalars[name]
+    if not exact:
+        return {name: Fraction(float(x)) for name, x in values.items()}
     return {name: _dyadic(x) for name, x in values.items()}
 
 

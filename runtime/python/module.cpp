@@ -41,6 +41,16 @@ Options make_options(int newton_steps, double inside_tolerance, double law_toler
   return o;
 }
 
+Options solver_options(Options o, const std::string& solver, int pieces, int iterations,
+                       int dent_steps, double truncation) {
+  o.solver = parse_solver(solver);
+  o.pieces = pieces;
+  o.iterations = iterations;
+  o.dent_steps = dent_steps;
+  o.truncation = truncation;
+  return o;
+}
+
 // starts (N,3), ends (N,3), triangles (N,k,2,3,3) as [position|normal][corner][xyz], eta (N,k).
 std::vector<Query> make_queries(const std::string& chain, const Array& starts, const Array& ends,
                                 const Array& triangles, const Array& eta) {
@@ -95,6 +105,8 @@ py::dict to_python(const Result& r) {
   stats["v_roots"] = r.stats.v_roots;
   stats["candidates"] = r.stats.candidates;
   stats["rejected"] = r.stats.rejected;
+  stats["det_evaluations"] = r.stats.det_evaluations;
+  stats["systems"] = r.stats.systems;
   py::dict out;
   out["paths"] = paths;
   out["stats"] = stats;
@@ -206,14 +218,12 @@ PYBIND11_MODULE(_specpoly, m) {
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
          const Array& eta, const std::string& precision, int newton_steps, double inside_tolerance,
          double law_tolerance, const std::string& solver, int pieces, int iterations,
-         double truncation) {
+         int dent_steps, double truncation) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Precision p = parse_precision(precision);
-        Options o = make_options(newton_steps, inside_tolerance, law_tolerance);
-        o.solver = parse_solver(solver);
-        o.pieces = pieces;
-        o.iterations = iterations;
-        o.truncation = truncation;
+        const Options o =
+            solver_options(make_options(newton_steps, inside_tolerance, law_tolerance), solver,
+                           pieces, iterations, dent_steps, truncation);
         std::vector<Result> results;
         results.reserve(queries.size());
         {
@@ -228,17 +238,20 @@ PYBIND11_MODULE(_specpoly, m) {
       py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
       py::arg("inside_tolerance") = -1.0, py::arg("law_tolerance") = -1.0,
       py::arg("solver") = "auto", py::arg("pieces") = Options{}.pieces,
-      py::arg("iterations") = Options{}.iterations, py::arg("truncation") = Options{}.truncation);
+      py::arg("iterations") = Options{}.iterations, py::arg("dent_steps") = Options{}.dent_steps,
+      py::arg("truncation") = Options{}.truncation);
 
   m.def(
       "bench",
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
-         const Array& eta, const std::string& precision, int newton_steps, int repeats) {
+         const Array& eta, const std::string& precision, int newton_steps, int repeats,
+         const std::string& solver, int pieces, int iterations, int dent_steps, double truncation) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
+        const Options o = solver_options(make_options(newton_steps, -1, -1), solver, pieces,
+                                         iterations, dent_steps, truncation);
         const BenchResult r = [&] {
           py::gil_scoped_release release;
-          return bench(queries, parse_precision(precision), make_options(newton_steps, -1, -1),
-                       repeats);
+          return bench(queries, parse_precision(precision), o, repeats);
         }();
         py::dict d;
         d["us_per_tuple"] = r.us_per_tuple;
@@ -252,5 +265,7 @@ PYBIND11_MODULE(_specpoly, m) {
       },
       py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),
       py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
-      py::arg("repeats") = 5);
+      py::arg("repeats") = 5, py::arg("solver") = "auto", py::arg("pieces") = Options{}.pieces,
+      py::arg("iterations") = Options{}.iterations, py::arg("dent_steps") = Options{}.dent_steps,
+      py::arg("truncation") = Options{}.truncation);
 }

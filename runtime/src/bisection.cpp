@@ -8,69 +8,14 @@
 #include <vector>
 
 #include "specpoly/bivariate.hpp"
+#include "specpoly/coefficient_rows.hpp"
+#include "specpoly/det_scan.hpp"
 #include "specpoly/forward_trace.hpp"
 #include "specpoly/reduced_resultant.hpp"
 #include "specpoly/roots.hpp"
 
 namespace specpoly {
 namespace {
-
-template <typename Scalar>
-using Matrix =
-    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, 0, Capacity::kSize, Capacity::kSize>;
-
-// Coefficient rows of a polynomial in u: rows[i * (dv + 1) + j] is the u^i v^j coefficient.
-template <typename Scalar>
-struct Rows {
-  int du = -1, dv = 0;
-  std::vector<Scalar> c;
-
-  void build(const Scalar* coeffs, const int (*e)[2], int terms, Scalar cutoff) {
-    du = -1;
-    dv = 0;
-    for (int k = 0; k < terms; ++k) {
-      if (std::abs(coeffs[k]) <= cutoff) continue;
-      du = std::max(du, e[k][0]);
-      dv = std::max(dv, e[k][1]);
-    }
-    c.assign(size_t(std::max(du, 0) + 1) * size_t(dv + 1), Scalar(0));
-    for (int k = 0; k < terms; ++k)
-      if (std::abs(coeffs[k]) > cutoff) c[size_t(e[k][0]) * (dv + 1) + e[k][1]] = coeffs[k];
-  }
-
-  // out[i] = coefficient of u^i at v, for i = 0 .. n (zero beyond du).
-  void at(Scalar v, Scalar* out, int n) const {
-    for (int i = 0; i <= n; ++i) {
-      Scalar acc = Scalar(0);
-      if (i <= du)
-        for (int j = dv; j >= 0; --j) acc = acc * v + c[size_t(i) * (dv + 1) + j];
-      out[i] = acc;
-    }
-  }
-};
-
-// Sign of det R(v), R the Chionh-Zhang-Goldman Bézout matrix of a(., v) and b(., v).
-template <typename Scalar>
-int det_sign(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar v) {
-  Scalar av[Capacity::kSize + 2], bv[Capacity::kSize + 2];
-  a.at(v, av, n);
-  b.at(v, bv, n);
-  Matrix<Scalar> r(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) r(i, j) = av[i] * bv[j + 1] - bv[i] * av[j + 1];
-  for (int i = 1; i < n - 1; ++i)
-    for (int j = i; j < n - 1; ++j) r(i, j) += r(i - 1, j + 1);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < i; ++j) r(i, j) = r(j, i);
-  const Eigen::PartialPivLU<Matrix<Scalar>> lu(r);
-  int sign = int(lu.permutationP().determinant());
-  for (int i = 0; i < n; ++i) {
-    const Scalar d = lu.matrixLU()(i, i);
-    if (!(d != Scalar(0))) return 0;
-    if (d < Scalar(0)) sign = -sign;
-  }
-  return sign;
-}
 
 // Real eigenvalues in [lo, hi] of the matrix polynomial R(v) = sum_k R_k v^k, from its companion
 // pencil (A - v B) with Eigen's real QZ (at most 100 iterations). The coefficient matrices come
@@ -126,6 +71,40 @@ void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Sc
   }
 }
 
+constexpr int kSeedPolishSteps = 12;
+constexpr double kSeedMargin = 0.01;
+constexpr int kSeedsPerRoot = 2;
+// Largest |other polynomial| / its term size at a seed worth polishing: a v root refined to
+// 1e-7 leaves the common root far below it, a spurious root of one polynomial far above.
+constexpr double kSeedResidual = 0.3;
+
+// A lower bound of beta / mu over the first triangle, beta = |d|^2 |n|^2 (1 - r^2) + r^2 (d.n)^2
+// the radicand of the first refraction (d = x - start, n the interpolated normal, r = 1 / eta)
+// and mu its upper bound from the corners. beta >= (1 - r^2) |d|^2 |n|^2 when r < 1, and |d|, |n|
+// are bounded below by their projections on one direction, linear over the triangle and so
+// smallest at a corner. Bins wholly below the bound hold no solution and are not solved; light
+// leaving a denser medium (r > 1) can approach total internal reflection, and keeps every bin.
+double radicand_ratio_bound(const Query& query, double eta) {
+  const double r = 1.0 / eta;
+  if (!(r < 1)) return 0;
+  const Triangle& t = query.triangles[0];
+  const Vec3<double> centroid = (t.p[0] + t.p[1] + t.p[2]) * (1.0 / 3.0);
+  Vec3<double> mean{};
+  for (const auto& n : t.n) mean = mean + n;
+  if (!(length(mean) > 0) || !(length(centroid - query.start) > 0)) return 0;
+  const Vec3<double> ds = normalize(centroid - query.start), ns = normalize(mean);
+  double dmin = 1e300, nmin = 1e300, dmax = 0, nmax = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3<double> d = t.p[k] - query.start;
+    dmin = std::min(dmin, dot(d, ds));
+    nmin = std::min(nmin, dot(t.n[k], ns));
+    dmax = std::max(dmax, dot(d, d));
+    nmax = std::max(nmax, dot(t.n[k], t.n[k]));
+  }
+  if (!(dmin > 0) || !(nmin > 0)) return 0;
+  return (1 - r * r) * dmin * dmin * nmin * nmin / (dmax * nmax);
+}
+
 }  // namespace
 
 template <typename Scalar>
@@ -138,8 +117,11 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   const double slack = phases.inside_tolerance();
   const int steps = phases.newton_steps();
   std::vector<PathVertex> path;
+  const double lowest = approximant ? radicand_ratio_bound(query, s.eta[0]) : 0.0;
   for (int bin = 0; bin < bins; ++bin) {
+    if (approximant && generated::kSqrtBins[bin][1] < lowest * (1 - 1e-9)) continue;
     if (approximant) {
+      ++s.result.stats.systems;
       Scalar* scalars = s.in + 6;  // the first vertex's block
       scalars[generated::kScalarC0] = Scalar(generated::kSqrtBins[bin][2]);
       scalars[generated::kScalarC1] = Scalar(generated::kSqrtBins[bin][3]);
@@ -158,58 +140,77 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const Scalar lo = Scalar(-slack), hi = Scalar(1 + slack);
     std::vector<Scalar> roots;
     if (options.solver == Solver::kQz) qz_roots(ra, rb, n, lo, hi, roots);
-    Scalar v0 = lo;
-    int s0 = options.solver == Solver::kQz ? 1 : det_sign(ra, rb, n, v0);
-    for (int piece = 1; piece <= (options.solver == Solver::kQz ? 0 : m); ++piece) {
-      const Scalar v1 = lo + (hi - lo) * Scalar(piece) / Scalar(m);
-      const int s1 = det_sign(ra, rb, n, v1);
-      if (s0 == 0) roots.push_back(v0);
-      if (s0 != 0 && s1 != 0 && s0 != s1) {
-        Scalar a = v0, b = v1;
-        int sa = s0;
-        for (int it = 0; it < options.iterations; ++it) {
-          const Scalar mid = Scalar(0.5) * (a + b);
-          const int sm = det_sign(ra, rb, n, mid);
-          if (sm == 0) {
-            a = b = mid;
-            break;
-          }
-          if (sm == sa) {
-            a = mid;
-          } else {
-            b = mid;
-          }
-        }
-        roots.push_back(Scalar(0.5) * (a + b));
-      }
-      v0 = v1;
-      s0 = s1;
+    if (options.solver != Solver::kQz) {
+      ScanSettings settings;
+      settings.pieces = m;
+      settings.iterations = options.iterations;
+      settings.dent_steps = options.dent_steps;
+      s.result.stats.det_evaluations += scan_det_roots(ra, rb, n, lo, hi, settings, roots);
     }
     s.result.stats.v_roots += int(roots.size());
     const Bivariate<Scalar> fa(s.a, k.exp_a, k.terms_a), fb(s.b, k.exp_b, k.terms_b);
+    // A candidate (u, v) polished on the (possibly approximated) system, then on the exact laws,
+    // and validated; true when it gave a path. The seed's v is only as good as det R's
+    // conditioning lets its sign be, so the first polish runs to convergence (it stops at the
+    // rounding level) rather than a fixed few steps.
+    std::vector<std::pair<Scalar, Scalar>> polished;
+    auto try_seed = [&](Scalar u, Scalar w) {
+      Scalar f[2], size[2];
+      newton_polish(fa, fb, std::max(steps, kSeedPolishSteps), u, w, f, size);
+      // Cheap rejections before the exact polish: a seed that is no root of (a, b), lies well
+      // outside the first triangle, or repeats an earlier seed's root cannot add a path.
+      using std::sqrt;
+      const Scalar loose = sqrt(std::numeric_limits<Scalar>::epsilon());
+      const Scalar margin = Scalar(16) * Scalar(slack) + Scalar(1e-3);
+      if (!(abs(f[0]) <= loose * size[0] && abs(f[1]) <= loose * size[1]) || !(u > -margin) ||
+          !(w > -margin) || !(u + w < 1 + margin))
+        return false;
+      for (const auto& [pu, pv] : polished)
+        if (abs(pu - u) + abs(pv - w) < Scalar(64) * std::numeric_limits<Scalar>::epsilon())
+          return false;
+      polished.emplace_back(u, w);
+      ++s.result.stats.candidates;
+      double ud = double(u), vd = double(w);
+      if (!polish_chain(query, ud, vd, std::max(steps + 1, kSeedPolishSteps)) ||
+          !trace_chain(query, ud, vd, path)) {
+        ++s.result.stats.rejected;
+        return false;
+      }
+      const Verdict verdict =
+          check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
+      if (!verdict.valid) {
+        ++s.result.stats.rejected;
+        return false;
+      }
+      add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
+      return true;
+    };
+    // Seeds for u are the real roots of a(., v), the lower-degree constraint. Where the curve
+    // a = 0 turns vertical at the solution, those roots are a near-double pair that rounding in
+    // v can push off the real axis, so the roots of b(., v) are tried when a's gave no path.
+    // The range is a little wider than the triangle: the polish moves seeds, validation judges.
+    const Scalar u_lo = Scalar(-kSeedMargin), u_slack = Scalar(kSeedMargin);
+    // Of one polynomial's roots, the common root is where the other polynomial is smallest
+    // (relative to its term sizes); the best few are polished, not all of them.
+    const Bivariate<Scalar>* other[2] = {&fb, &fa};
     for (const Scalar v : roots) {
-      Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
-      const Rows<Scalar>& first = ra.du >= 1 ? ra : rb;
-      first.at(v, cu, first.du);
-      const int count =
-          find_roots<Capacity::kSize>(cu, first.du, lo, Scalar(1) - v + Scalar(slack), us);
-      for (int r = 0; r < count; ++r) {
-        Scalar u = us[r], w = v, f[2], size[2];
-        // Newton on the (possibly approximated) system, then on the exact laws.
-        newton_polish(fa, fb, steps, u, w, f, size);
-        ++s.result.stats.candidates;
-        double ud = double(u), vd = double(w);
-        if (!polish_chain(query, ud, vd, steps + 1) || !trace_chain(query, ud, vd, path)) {
-          ++s.result.stats.rejected;
-          continue;
+      bool found = false;
+      for (int which = 0; which < 2 && !found; ++which) {
+        const Rows<Scalar>& rows = which == 0 ? ra : rb;
+        if (rows.du < 1) continue;
+        Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
+        rows.at(v, cu, rows.du);
+        const int count =
+            find_roots<Capacity::kSize>(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
+        std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
+        for (int r = 0; r < count; ++r) {
+          Scalar f, fu, fv, size;
+          other[which]->evaluate(us[r], v, f, fu, fv, size);
+          ranked[r] = {size > Scalar(0) ? abs(f) / size : Scalar(0), us[r]};
         }
-        const Verdict verdict =
-            check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
-        if (!verdict.valid) {
-          ++s.result.stats.rejected;
-          continue;
-        }
-        add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
+        std::sort(ranked, ranked + count);
+        for (int r = 0; r < std::min(count, kSeedsPerRoot); ++r)
+          if (ranked[r].first < Scalar(kSeedResidual)) found |= try_seed(ranked[r].second, v);
       }
     }
   }

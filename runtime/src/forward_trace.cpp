@@ -7,7 +7,7 @@ namespace {
 
 // Mismatch of the last vertex's outgoing direction, in a frame perpendicular to it.
 bool mismatch(const Query& q, double u, double v, double r[2]) {
-  std::vector<PathVertex> path;
+  thread_local std::vector<PathVertex> path;  // reused: this runs five times per polish step
   if (!trace_chain(q, u, v, path)) return false;
   const size_t k = path.size();
   const Vec3<double> from = k > 1 ? path[k - 2].position : q.start;
@@ -89,6 +89,8 @@ bool polish_chain(const Query& q, double& u, double& v, int steps) {
     if (!(std::abs(du) < 0.1 && std::abs(dv) < 0.1)) return true;
     u -= du;
     v -= dv;
+    // A step at the rounding level of the barycentrics: the next one cannot do better.
+    if (std::abs(du) + std::abs(dv) < 1e-14) return true;
   }
   return true;
 }

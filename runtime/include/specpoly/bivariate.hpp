@@ -32,8 +32,10 @@ struct Bivariate {
   void evaluate(Scalar u, Scalar v, Scalar& f, Scalar& fu, Scalar& fv, Scalar& scale) const {
     using std::abs;
     Scalar pv[MaxV + 1], dpv[MaxV + 1];
-    // Value-initialised: GCC cannot see that du never exceeds the capacity.
-    Scalar row[MaxU + 1] = {}, row_v[MaxU + 1] = {}, row_abs[MaxU + 1] = {};
+    // Only the rows in use are cleared: this runs at every Newton step, and the capacity is that
+    // of the longest chain.
+    Scalar row[MaxU + 1], row_v[MaxU + 1], row_abs[MaxU + 1];
+    for (int i = 0; i <= du; ++i) row[i] = row_v[i] = row_abs[i] = Scalar(0);
     pv[0] = Scalar(1);
     dpv[0] = Scalar(0);
     for (int j = 1; j <= dv; ++j) {
@@ -80,8 +82,14 @@ void newton_polish(const Bivariate<Scalar, MaxU, MaxV>& fa, const Bivariate<Scal
   Scalar au, av, bu, bv;
   fa.evaluate(u, v, f[0], au, av, size[0]);
   fb.evaluate(u, v, f[1], bu, bv, size[1]);
+  Scalar last = std::numeric_limits<Scalar>::infinity();
   for (int step = 0; step < steps; ++step) {
     if (abs(f[0]) <= rounding * size[0] && abs(f[1]) <= rounding * size[1]) break;
+    // Newton near a root at least halves the residual per step (a double root: halves); a seed
+    // that does not is wandering, not converging.
+    const Scalar residual = abs(f[0]) / size[0] + abs(f[1]) / size[1];
+    if (step >= 2 && !(residual < Scalar(0.75) * last)) break;
+    last = residual;
     const Scalar j = au * bv - av * bu;
     if (!(abs(j) > Scalar(0))) break;
     const Scalar du = (f[0] * bv - f[1] * av) / j, dv = (f[1] * au - f[0] * bu) / j;

@@ -38,7 +38,8 @@ inline void add_scalar(const Scalar* a, Scalar s, Scalar poly_sign, Scalar scala
 
 // out = a + sign * b, of degree max(DA, DB)
 template <int DA, int DB, typename Scalar>
-inline void add(const Scalar* a, const Scalar* b, Scalar sign, Scalar* out) {
+inline void add(const Scalar* __restrict a, const Scalar* __restrict b, Scalar sign,
+                Scalar* __restrict out) {
   constexpr int D = DA > DB ? DA : DB;
   for (int k = 0; k < size(D); ++k) out[k] = Scalar(0);
   for (int i = 0; i <= DA; ++i)
@@ -47,9 +48,11 @@ inline void add(const Scalar* a, const Scalar* b, Scalar sign, Scalar* out) {
     for (int j = 0; i + j <= DB; ++j) out[index(i, j, D)] += sign * b[index(i, j, DB)];
 }
 
-// out = a * b, of degree DA + DB
+// out = a * b, of degree DA + DB. The generated programs write every result to a fresh temporary,
+// so out never aliases an operand; saying so lets the row updates vectorise.
 template <int DA, int DB, typename Scalar>
-inline void multiply(const Scalar* a, const Scalar* b, Scalar* out) {
+inline void multiply(const Scalar* __restrict a, const Scalar* __restrict b,
+                     Scalar* __restrict out) {
   constexpr int D = DA + DB;
   for (int k = 0; k < size(D); ++k) out[k] = Scalar(0);
   for (int i1 = 0; i1 <= DA; ++i1)

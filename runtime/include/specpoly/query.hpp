@@ -32,7 +32,8 @@ enum class Solver { kAuto, kExpand, kBisection, kQz };
 struct Options {
   Solver solver = Solver::kAuto;
   int pieces = 128;          // bisection: uniform pieces of [0, 1]
-  int iterations = 16;       // bisection: halvings of a piece whose end signs differ
+  int iterations = 16;       // bisection: most refinement steps of a root's bracket
+  int dent_steps = 6;        // bisection: most steps searching a dent of |det| for a close pair
   double truncation = 1e-9;  // bisection: drop terms below this times the largest coefficient
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
@@ -62,6 +63,8 @@ struct SolveStats {
   int v_roots = 0;              // roots of det R(v) in the search interval
   int candidates = 0;           // (u, v) pairs that went to validation
   int rejected = 0;             // candidates that failed validation
+  int det_evaluations = 0;      // bisection: determinant evaluations (LU factorisations)
+  int systems = 0;              // square-root bins solved (the others cannot hold a solution)
 };
 
 struct Result {

@@ -1,0 +1,36 @@
+// det R(v) at many v at once: R the Chionh-Zhang-Goldman Bézout matrix of a(., v) and b(., v),
+// built and factorised with one v per SIMD lane. The uniform scan of the bisection solver knows
+// all its sample points in advance, and lanes make its LU factorisations several times cheaper
+// than one matrix at a time, whose short rows leave vector units idle.
+#pragma once
+
+#include <limits>
+
+#include "specpoly/coefficient_rows.hpp"
+
+namespace specpoly {
+
+// A determinant as its sign and binary logarithm: those of the 20x20 to 60x60 Bézout matrices of
+// multi-vertex chains leave the floating-point range long before their sign stops meaning much.
+template <typename Scalar>
+struct SignedLog {
+  int sign = 0;  // 0: a zero pivot column (singular to working precision)
+  Scalar log2 = -std::numeric_limits<Scalar>::infinity();
+};
+
+// n at most this (the elimination's storage is sized per call, this bounds the work).
+inline constexpr int kMaxOrder = 256;
+
+// Values of v per batch: a call costs the same for any count up to this.
+template <typename Scalar>
+constexpr int bezout_lane_count() {
+  return int(64 / sizeof(Scalar));
+}
+
+// out[k] = sign and log2 |det R(v[k])| for k < count; n is the Bézout size (<= kMaxOrder).
+void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n, const double* v,
+                         int count, SignedLog<double>* out);
+void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n, const float* v,
+                         int count, SignedLog<float>* out);
+
+}  // namespace specpoly
