@@ -30,8 +30,15 @@ FIELDS = {
     "newton_steps",
     "pieces",
     "iterations",
+    "dent_steps",
     "truncation",
 }
+
+# The runtime's Options defaults (runtime/include/specpoly/query.hpp); a test checks they agree.
+DEFAULT_PIECES = 64
+DEFAULT_ITERATIONS = 3
+DEFAULT_DENT_STEPS = 4
+DEFAULT_TRUNCATION = 1e-9
 
 
 class QueryError(ValueError):
@@ -50,9 +57,10 @@ class Query:
     solver: str = "auto"
     precision: str = "double"
     newton_steps: int = -1
-    pieces: int = 128
-    iterations: int = 16
-    truncation: float = 1e-9
+    pieces: int = DEFAULT_PIECES
+    iterations: int = DEFAULT_ITERATIONS
+    dent_steps: int = DEFAULT_DENT_STEPS
+    truncation: float = DEFAULT_TRUNCATION
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -165,9 +173,10 @@ def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
             f"{where}.precision: unknown precision {precision!r} (expected float or double)"
         )
     steps = _integer(data.get("newton_steps", -1), f"{where}.newton_steps", -1, 50)
-    pieces = _integer(data.get("pieces", 128), f"{where}.pieces", 1, 100000)
-    iterations = _integer(data.get("iterations", 16), f"{where}.iterations", 0, 60)
-    truncation = _number(data.get("truncation", 1e-9), f"{where}.truncation")
+    pieces = _integer(data.get("pieces", DEFAULT_PIECES), f"{where}.pieces", 1, 100000)
+    iterations = _integer(data.get("iterations", DEFAULT_ITERATIONS), f"{where}.iterations", 0, 60)
+    dent_steps = _integer(data.get("dent_steps", DEFAULT_DENT_STEPS), f"{where}.dent_steps", 0, 60)
+    truncation = _number(data.get("truncation", DEFAULT_TRUNCATION), f"{where}.truncation")
     if not 0 <= truncation < 1:
         raise QueryError(f"{where}.truncation: expected a value in [0, 1), got {truncation}")
     return Query(
@@ -181,6 +190,7 @@ def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
         steps,
         pieces,
         iterations,
+        dent_steps,
         truncation,
     )
 

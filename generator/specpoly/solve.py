@@ -39,6 +39,7 @@ def solve(query: Query) -> dict[str, Any]:
         solver=query.solver,
         pieces=query.pieces,
         iterations=query.iterations,
+        dent_steps=query.dent_steps,
         truncation=query.truncation,
     )
     seconds = time.perf_counter() - begin

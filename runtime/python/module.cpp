@@ -159,6 +159,17 @@ PYBIND11_MODULE(_specpoly, m) {
 
   m.def("generated_chains", &generated_chains);
 
+  m.def("default_options", [] {
+    const Options o;
+    py::dict d;
+    d["pieces"] = o.pieces;
+    d["iterations"] = o.iterations;
+    d["dent_steps"] = o.dent_steps;
+    d["truncation"] = o.truncation;
+    d["newton_steps"] = o.newton_steps;
+    return d;
+  });
+
   m.def("has_expand",
         [](const std::string& chain) { return chain_or_throw(chain).determinant != nullptr; });
 
@@ -261,6 +272,8 @@ PYBIND11_MODULE(_specpoly, m) {
         d["tuples"] = r.tuples;
         d["repeats"] = r.repeats;
         d["paths"] = r.paths;
+        d["det_evaluations"] = r.det_evaluations;
+        d["systems"] = r.systems;
         return d;
       },
       py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),

@@ -48,8 +48,9 @@ void run_phase(const Phases<Scalar>& p, TupleState<Scalar>& s, int phase) {
   }
 }
 
-// Chains without unrolled kernels run the bisection solver, timed as one phase after packing
-// (it evaluates the coefficient kernel once per square-root bin).
+// Chains without unrolled kernels run the bisection solver. Its phases (coefficient kernels per
+// system, the root scan of det R(v), candidate polish and validation) are timed inside it; the
+// whole solve is timed here, and the median total is what the benchmark reports.
 template <typename Scalar>
 BenchResult bench_bisection(const std::vector<Query>& queries, const Options& options,
                             int repeats) {
@@ -57,29 +58,39 @@ BenchResult bench_bisection(const std::vector<Query>& queries, const Options& op
   phases.reserve(queries.size());
   for (const Query& q : queries) phases.emplace_back(q, options);
   auto state = std::make_unique<TupleState<Scalar>>();
-  std::vector<double> pack, solve;
+  constexpr int kParts = 4;
+  const char* const names[kParts] = {"pack", "coefficients", "roots", "validation"};
+  std::vector<std::vector<double>> parts(kParts);
+  std::vector<double> totals;
   BenchResult result;
   for (int r = 0; r <= repeats; ++r) {
-    double t_pack = 0, t_solve = 0;
-    long paths = 0;
+    double seconds[kParts] = {}, total = 0;
+    long paths = 0, evaluations = 0, systems = 0;
     for (size_t i = 0; i < phases.size(); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       phases[i].pack(*state);
       const auto t1 = std::chrono::steady_clock::now();
       solve_by_bisection(queries[i], options, phases[i], *state);
       const auto t2 = std::chrono::steady_clock::now();
-      t_pack += std::chrono::duration<double>(t1 - t0).count();
-      t_solve += std::chrono::duration<double>(t2 - t1).count();
+      const SolveStats& st = state->result.stats;
+      seconds[0] += std::chrono::duration<double>(t1 - t0).count();
+      seconds[1] += st.seconds_coefficients;
+      seconds[2] += st.seconds_roots;
+      seconds[3] += st.seconds_validation;
+      total += std::chrono::duration<double>(t2 - t0).count();
       paths += long(state->result.paths.size());
+      evaluations += st.det_evaluations;
+      systems += st.systems;
     }
     if (r == 0) continue;
-    pack.push_back(t_pack * 1e6 / double(phases.size()));
-    solve.push_back(t_solve * 1e6 / double(phases.size()));
+    const double per = 1e6 / double(phases.size());
+    for (int k = 0; k < kParts; ++k) parts[k].push_back(seconds[k] * per);
+    totals.push_back(total * per);
     result.paths = paths;
+    result.det_evaluations = double(evaluations) / double(phases.size());
+    result.systems = double(systems) / double(phases.size());
   }
-  result.phases = {{"pack", median(pack)}, {"bisection", median(solve)}};
-  std::vector<double> totals;
-  for (int r = 0; r < repeats; ++r) totals.push_back(pack[r] + solve[r]);
+  for (int k = 0; k < kParts; ++k) result.phases.emplace_back(names[k], median(parts[k]));
   result.us_per_tuple = median(totals);
   result.tuples = static_cast<int>(queries.size());
   result.repeats = repeats;

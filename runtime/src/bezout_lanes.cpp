@@ -54,14 +54,18 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
     const int dv = std::max(a.dv, b.dv);
     pv[0] = V{} + Scalar(1);
     for (int j = 1; j <= dv; ++j) pv[j] = pv[j - 1] * v;
+    // Four partial sums per row: one running sum would chain every multiply-add on the last.
     auto at = [&](const Rows<Scalar>& r, V* o) {
       for (int i = 0; i <= n; ++i) {
-        V acc = V{};
+        V acc[4] = {V{}, V{}, V{}, V{}};
         if (i <= r.du) {
           const Scalar* row = r.c.data() + size_t(i) * (r.dv + 1);
-          for (int j = 0; j <= r.dv; ++j) acc += row[j] * pv[j];
+          int j = 0;
+          for (; j + 3 <= r.dv; j += 4)
+            for (int q = 0; q < 4; ++q) acc[q] += row[j + q] * pv[j + q];
+          for (; j <= r.dv; ++j) acc[0] += row[j] * pv[j];
         }
-        o[i] = acc;
+        o[i] = (acc[0] + acc[1]) + (acc[2] + acc[3]);
       }
     };
     at(a, av);

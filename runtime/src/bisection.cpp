@@ -2,9 +2,11 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "specpoly/bivariate.hpp"
@@ -72,11 +74,45 @@ void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Sc
 }
 
 constexpr int kSeedPolishSteps = 12;
+using Clock = std::chrono::steady_clock;
+
+// Offsets along a near-singular Jacobian's null direction where a merged sibling path is sought,
+// and the singular-value ratio below which it is.
+constexpr double kSiblingOffsets[] = {-0.04, -0.015, 0.015, 0.04};
+constexpr double kNearSingular = 0.05;
+
+// The unit right singular vector of the smaller singular value of a 2x2 matrix, when the ratio
+// of the singular values is below kNearSingular.
+bool near_singular_direction(const double j[2][2], double& nu, double& nv) {
+  // Eigen-decomposition of J^T J = [[p, q], [q, r]].
+  const double p = j[0][0] * j[0][0] + j[1][0] * j[1][0];
+  const double q = j[0][0] * j[0][1] + j[1][0] * j[1][1];
+  const double r = j[0][1] * j[0][1] + j[1][1] * j[1][1];
+  const double mean = 0.5 * (p + r), spread = std::hypot(0.5 * (p - r), q);
+  const double big = mean + spread, small = mean - spread;
+  if (!(big > 0) || !(std::sqrt(std::max(small, 0.0) / big) < kNearSingular)) return false;
+  // (J^T J - small I) x = 0.
+  nu = q, nv = small - p;
+  if (std::abs(nu) + std::abs(nv) < 1e-300) nu = r - small, nv = -q;
+  const double norm = std::hypot(nu, nv);
+  if (!(norm > 0)) return false;
+  nu /= norm, nv /= norm;
+  return true;
+}
+
+// Whether the corners of `from` lie on both sides of the plane of `to`.
+bool straddles(const Triangle& from, const Triangle& to) {
+  const Vec3<double> g = cross(to.p[1] - to.p[0], to.p[2] - to.p[0]);
+  bool front = false, back = false;
+  for (const auto& p : from.p) {
+    const double side = dot(g, p - to.p[0]);
+    front |= side >= 0;
+    back |= side <= 0;
+  }
+  return front && back;
+}
 constexpr double kSeedMargin = 0.01;
 constexpr int kSeedsPerRoot = 2;
-// Largest |other polynomial| / its term size at a seed worth polishing: a v root refined to
-// 1e-7 leaves the common root far below it, a spurious root of one polynomial far above.
-constexpr double kSeedResidual = 0.3;
 
 // A lower bound of beta / mu over the first triangle, beta = |d|^2 |n|^2 (1 - r^2) + r^2 (d.n)^2
 // the radicand of the first refraction (d = x - start, n the interpolated normal, r = 1 / eta)
@@ -118,17 +154,32 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   const int steps = phases.newton_steps();
   std::vector<PathVertex> path;
   const double lowest = approximant ? radicand_ratio_bound(query, s.eta[0]) : 0.0;
-  for (int bin = 0; bin < bins; ++bin) {
+  // Which side of the last triangle's plane the light arrives from decides its index ratio, and
+  // the packed inputs assume the previous triangle's centroid; when that triangle straddles the
+  // plane, the other side's ratio is solved too (validation checks the true side).
+  const int last = k.length - 1;
+  const bool both_sides =
+      k.length > 1 && query.chain[size_t(last)] == 'T' &&
+      straddles(query.triangles[size_t(last) - 1], query.triangles[size_t(last)]);
+  for (int system = 0; system < bins * (both_sides ? 2 : 1); ++system) {
+    const int bin = system % bins;
+    if (system == bins) {
+      Scalar* scalars = s.in + 6 + last * generated::kVertexStride;
+      std::swap(scalars[generated::kScalarEta], scalars[generated::kScalarInvEta]);
+    }
     if (approximant && generated::kSqrtBins[bin][1] < lowest * (1 - 1e-9)) continue;
+    ++s.result.stats.systems;
     if (approximant) {
-      ++s.result.stats.systems;
       Scalar* scalars = s.in + 6;  // the first vertex's block
       scalars[generated::kScalarC0] = Scalar(generated::kSqrtBins[bin][2]);
       scalars[generated::kScalarC1] = Scalar(generated::kSqrtBins[bin][3]);
       scalars[generated::kScalarD0] = Scalar(generated::kSqrtBins[bin][4]);
       scalars[generated::kScalarD1] = Scalar(generated::kSqrtBins[bin][5]);
     }
+    const auto t0 = Clock::now();
     phases.coefficients(s);
+    const auto t1 = Clock::now();
+    s.result.stats.seconds_coefficients += std::chrono::duration<double>(t1 - t0).count();
     if (s.result.stats.degenerate) continue;
     Rows<Scalar> ra, rb;
     ra.build(s.a, k.exp_a, k.terms_a, Scalar(options.truncation));
@@ -148,20 +199,40 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       s.result.stats.det_evaluations += scan_det_roots(ra, rb, n, lo, hi, settings, roots);
     }
     s.result.stats.v_roots += int(roots.size());
-    const Bivariate<Scalar> fa(s.a, k.exp_a, k.terms_a), fb(s.b, k.exp_b, k.terms_b);
+    const auto t2 = Clock::now();
+    s.result.stats.seconds_roots += std::chrono::duration<double>(t2 - t1).count();
     // A candidate (u, v) polished on the (possibly approximated) system, then on the exact laws,
     // and validated; true when it gave a path. The seed's v is only as good as det R's
     // conditioning lets its sign be, so the first polish runs to convergence (it stops at the
     // rounding level) rather than a fixed few steps.
     std::vector<std::pair<Scalar, Scalar>> polished;
+    // The square-root approximant perturbs the system by up to 1e-3, enough to merge two
+    // nearby exact paths into one approximate root (or none). An exact path with a nearly
+    // singular Jacobian may have such a sibling: it is sought along the null direction.
+    auto seek_sibling = [&](double u, double v) {
+      double r[2], j[2][2];
+      if (!chain_jacobian(query, u, v, r, j)) return;
+      double nu = 0, nv = 0;
+      if (!near_singular_direction(j, nu, nv)) return;
+      for (const double t : kSiblingOffsets) {
+        double su = u + t * nu, sv = v + t * nv;
+        if (!polish_chain(query, su, sv, kSeedPolishSteps) || !trace_chain(query, su, sv, path))
+          continue;
+        const Verdict verdict =
+            check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
+        if (verdict.valid)
+          add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
+      }
+    };
     auto try_seed = [&](Scalar u, Scalar w) {
       Scalar f[2], size[2];
-      newton_polish(fa, fb, std::max(steps, kSeedPolishSteps), u, w, f, size);
+      newton_polish(ra, rb, std::max(steps, kSeedPolishSteps), u, w, f, size);
       // Cheap rejections before the exact polish: a seed that is no root of (a, b), lies well
       // outside the first triangle, or repeats an earlier seed's root cannot add a path.
       using std::sqrt;
       const Scalar loose = sqrt(std::numeric_limits<Scalar>::epsilon());
-      const Scalar margin = Scalar(16) * Scalar(slack) + Scalar(1e-3);
+      // An approximated system's roots sit up to the approximant's error away from the paths.
+      const Scalar margin = Scalar(16) * Scalar(slack) + Scalar(approximant ? 0.05 : 1e-3);
       if (!(abs(f[0]) <= loose * size[0] && abs(f[1]) <= loose * size[1]) || !(u > -margin) ||
           !(w > -margin) || !(u + w < 1 + margin))
         return false;
@@ -183,6 +254,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         return false;
       }
       add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
+      if (approximant) seek_sibling(ud, vd);
       return true;
     };
     // Seeds for u are the real roots of a(., v), the lower-degree constraint. Where the curve
@@ -192,7 +264,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const Scalar u_lo = Scalar(-kSeedMargin), u_slack = Scalar(kSeedMargin);
     // Of one polynomial's roots, the common root is where the other polynomial is smallest
     // (relative to its term sizes); the best few are polished, not all of them.
-    const Bivariate<Scalar>* other[2] = {&fb, &fa};
+    const Rows<Scalar>* other[2] = {&rb, &ra};
     for (const Scalar v : roots) {
       bool found = false;
       for (int which = 0; which < 2 && !found; ++which) {
@@ -210,9 +282,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         }
         std::sort(ranked, ranked + count);
         for (int r = 0; r < std::min(count, kSeedsPerRoot); ++r)
-          if (ranked[r].first < Scalar(kSeedResidual)) found |= try_seed(ranked[r].second, v);
+          found |= try_seed(ranked[r].second, v);
       }
     }
+    s.result.stats.seconds_validation += std::chrono::duration<double>(Clock::now() - t2).count();
   }
 }
 

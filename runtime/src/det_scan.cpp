@@ -28,6 +28,20 @@ constexpr Scalar kRootWidth = std::is_same_v<Scalar, float> ? Scalar(1e-4) : Sca
 // one step usually shrinks it a thousandfold; a dent tries the vertex of the parabola through
 // log |det| (smooth away from the notch that a close pair cuts into it) and evenly spaced points.
 // Every sign change among the samples becomes a bracket, so no root seen is dropped.
+// A search's trial samples in a fixed buffer: a step has at most a batch of them, and this runs
+// for every search at every step.
+template <typename Scalar>
+struct Span {
+  static constexpr int kCapacity = bezout_lane_count<Scalar>() + 3;
+  Sample<Scalar> items[kCapacity];
+  size_t count = 0;
+  void push_back(const Sample<Scalar>& s) { items[count++] = s; }
+  Sample<Scalar>* begin() { return items; }
+  Sample<Scalar>* end() { return items + count; }
+  size_t size() const { return count; }
+  Sample<Scalar>& operator[](size_t i) { return items[i]; }
+};
+
 template <typename Scalar>
 struct Search {
   bool dent = false;
@@ -83,9 +97,10 @@ struct Search {
     for (int i = 1; i < k; ++i) put(lo + (hi - lo) * Scalar(i) / Scalar(k));
   }
 
-  // tried: this search's trial samples; new brackets go to spawned, finished roots to roots.
-  void update(std::vector<Sample<Scalar>>& tried, const ScanSettings& settings,
-              std::vector<Search>& spawned, std::vector<Scalar>& roots) {
+  // tried: this search's trial samples, with room for three more; new brackets go to spawned,
+  // finished roots to roots.
+  void update(Span<Scalar>& tried, const ScanSettings& settings, std::vector<Search>& spawned,
+              std::vector<Scalar>& roots) {
     ++steps;
     last_width = r.v - l.v;
     tried.push_back(l);
@@ -203,8 +218,7 @@ int scan_det_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar l
     searches.push_back(dent);
   }
   const int lanes = bezout_lane_count<Scalar>();
-  std::vector<int> owner;
-  std::vector<std::vector<Sample<Scalar>>> tried;
+  std::vector<size_t> first_trial;
   while (true) {
     searches.erase(std::remove_if(searches.begin(), searches.end(),
                                   [&](Search<Scalar>& s) { return s.finish(settings, roots); }),
@@ -212,19 +226,21 @@ int scan_det_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar l
     if (searches.empty()) break;
     // Fill whole batches: the lanes cost the same used or not.
     const int batches = (int(searches.size()) + lanes - 1) / lanes;
-    const int k = std::max(1, batches * lanes / int(searches.size()));
+    const int k = std::min(lanes, std::max(1, batches * lanes / int(searches.size())));
     vs.clear();
-    owner.clear();
-    for (size_t i = 0; i < searches.size(); ++i) {
-      searches[i].trials(k, vs);
-      owner.resize(vs.size(), int(i));
+    first_trial.clear();
+    for (const auto& search : searches) {
+      first_trial.push_back(vs.size());
+      search.trials(k, vs);
     }
+    first_trial.push_back(vs.size());
     const auto& d = det(vs);
-    tried.assign(searches.size(), {});
-    for (size_t j = 0; j < vs.size(); ++j) tried[size_t(owner[j])].push_back({vs[j], d[j]});
     spawned.clear();
-    for (size_t i = 0; i < searches.size(); ++i)
-      searches[i].update(tried[i], settings, spawned, roots);
+    for (size_t i = 0; i < searches.size(); ++i) {
+      Span<Scalar> tried;
+      for (size_t j = first_trial[i]; j < first_trial[i + 1]; ++j) tried.push_back({vs[j], d[j]});
+      searches[i].update(tried, settings, spawned, roots);
+    }
     searches.erase(std::remove_if(searches.begin(), searches.end(),
                                   [](const Search<Scalar>& s) { return s.done; }),
                    searches.end());

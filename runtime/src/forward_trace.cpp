@@ -73,19 +73,27 @@ Verdict check_chain(const Query& q, const std::vector<PathVertex>& path, double 
   return verdict;
 }
 
-bool polish_chain(const Query& q, double& u, double& v, int steps) {
+bool chain_jacobian(const Query& q, double u, double v, double r[2], double j[2][2]) {
   const double h = 1e-7;
+  double a[2], b[2];
+  if (!mismatch(q, u, v, r)) return false;
+  if (!mismatch(q, u + h, v, a) || !mismatch(q, u - h, v, b)) return false;
+  j[0][0] = (a[0] - b[0]) / (2 * h), j[1][0] = (a[1] - b[1]) / (2 * h);
+  if (!mismatch(q, u, v + h, a) || !mismatch(q, u, v - h, b)) return false;
+  j[0][1] = (a[0] - b[0]) / (2 * h), j[1][1] = (a[1] - b[1]) / (2 * h);
+  return true;
+}
+
+bool polish_chain(const Query& q, double& u, double& v, int steps) {
   for (int step = 0; step < steps; ++step) {
-    double r[2], ru[2], rv[2], a[2], b[2];
+    double r[2], j[2][2];
     if (!mismatch(q, u, v, r)) return false;
     if (std::abs(r[0]) + std::abs(r[1]) < 1e-15) return true;
-    if (!mismatch(q, u + h, v, a) || !mismatch(q, u - h, v, b)) return false;
-    ru[0] = (a[0] - b[0]) / (2 * h), ru[1] = (a[1] - b[1]) / (2 * h);
-    if (!mismatch(q, u, v + h, a) || !mismatch(q, u, v - h, b)) return false;
-    rv[0] = (a[0] - b[0]) / (2 * h), rv[1] = (a[1] - b[1]) / (2 * h);
-    const double j = ru[0] * rv[1] - rv[0] * ru[1];
-    if (!(std::abs(j) > 0)) return true;
-    const double du = (r[0] * rv[1] - rv[0] * r[1]) / j, dv = (ru[0] * r[1] - r[0] * ru[1]) / j;
+    if (!chain_jacobian(q, u, v, r, j)) return false;
+    const double det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+    if (!(std::abs(det) > 0)) return true;
+    const double du = (r[0] * j[1][1] - j[0][1] * r[1]) / det;
+    const double dv = (j[0][0] * r[1] - r[0] * j[1][0]) / det;
     if (!(std::abs(du) < 0.1 && std::abs(dv) < 0.1)) return true;
     u -= du;
     v -= dv;

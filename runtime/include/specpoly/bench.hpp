@@ -15,6 +15,8 @@ struct BenchResult {
   int tuples = 0;
   int repeats = 0;
   long paths = 0;
+  double det_evaluations = 0;  // bisection: per tuple (LU factorisations of R(v))
+  double systems = 0;          // bisection: polynomial systems solved per tuple
 };
 
 BenchResult bench(const std::vector<Query>& queries, Precision precision, const Options& options,

@@ -74,9 +74,10 @@ struct Bivariate {
 // Newton steps on a(u, v) = b(u, v) = 0 from a seed. Stops at the rounding level of both
 // constraints, or when a step is long (the seed was not in this root's basin: keep it). On return
 // f holds a and b at (u, v) and size their term sizes, for the caller's residual test.
-template <typename Scalar, int MaxU, int MaxV>
-void newton_polish(const Bivariate<Scalar, MaxU, MaxV>& fa, const Bivariate<Scalar, MaxU, MaxV>& fb,
-                   int steps, Scalar& u, Scalar& v, Scalar f[2], Scalar size[2]) {
+// Poly is any type with evaluate(u, v, f, fu, fv, size) as Bivariate's.
+template <typename Scalar, typename Poly>
+void newton_polish(const Poly& fa, const Poly& fb, int steps, Scalar& u, Scalar& v, Scalar f[2],
+                   Scalar size[2]) {
   using std::abs;
   const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
   Scalar au, av, bu, bv;

@@ -32,6 +32,36 @@ struct Rows {
       if (e[k][0] <= du) c[size_t(e[k][0]) * (dv + 1) + e[k][1]] = coeffs[k];
   }
 
+  // f, df/du, df/dv and sum |c u^i v^j| at (u, v), as Bivariate::evaluate; the dense rows make
+  // each power of u three contiguous dot products, which is what the Newton polish of every
+  // candidate spends its time on.
+  void evaluate(Scalar u, Scalar v, Scalar& f, Scalar& fu, Scalar& fv, Scalar& size) const {
+    using std::abs;
+    Scalar pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1], apv[Capacity::kVDegree + 1];
+    pv[0] = apv[0] = Scalar(1);
+    dpv[0] = Scalar(0);
+    for (int j = 1; j <= dv; ++j) {
+      dpv[j] = Scalar(j) * pv[j - 1];
+      pv[j] = pv[j - 1] * v;
+      apv[j] = abs(pv[j]);
+    }
+    const Scalar au = abs(u);
+    f = fu = fv = size = Scalar(0);
+    for (int i = du; i >= 0; --i) {
+      const Scalar* row = c.data() + size_t(i) * (dv + 1);
+      Scalar r = Scalar(0), rv = Scalar(0), ra = Scalar(0);
+      for (int j = 0; j <= dv; ++j) {
+        r += row[j] * pv[j];
+        rv += row[j] * dpv[j];
+        ra += abs(row[j]) * apv[j];
+      }
+      fu = fu * u + f;
+      f = f * u + r;
+      fv = fv * u + rv;
+      size = size * au + ra;
+    }
+  }
+
   // out[i] = coefficient of u^i at v, for i = 0 .. n (zero beyond du). Powers of v first, so the
   // rows are independent dot products instead of one long Horner dependency chain each.
   void at(Scalar v, Scalar* out, int n) const {

@@ -18,6 +18,10 @@ bool trace_chain(const Query& q, double u, double v, std::vector<PathVertex>& ou
 Verdict check_chain(const Query& q, const std::vector<PathVertex>& path, double inside_tolerance,
                     double law_tolerance);
 
+// The last vertex's exact law mismatch r at (u, v) and its central-difference Jacobian
+// j[i][k] = d r_i / d (u, v)_k; false when a trace fails.
+bool chain_jacobian(const Query& q, double u, double v, double r[2], double j[2][2]);
+
 // Newton steps on the last vertex's exact law mismatch, with a central-difference Jacobian in
 // (u, v); returns false when the trace fails along the way.
 bool polish_chain(const Query& q, double& u, double& v, int steps);

@@ -31,9 +31,9 @@ enum class Solver { kAuto, kExpand, kBisection, kQz };
 
 struct Options {
   Solver solver = Solver::kAuto;
-  int pieces = 128;          // bisection: uniform pieces of [0, 1]
-  int iterations = 16;       // bisection: most refinement steps of a root's bracket
-  int dent_steps = 6;        // bisection: most steps searching a dent of |det| for a close pair
+  int pieces = 64;           // bisection: uniform pieces of [0, 1]
+  int iterations = 3;        // bisection: refinement steps per root bracket (each ~1000x narrower)
+  int dent_steps = 4;        // bisection: steps searching a dip of |det| for a close pair of roots
   double truncation = 1e-9;  // bisection: drop terms below this times the largest coefficient
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
@@ -64,7 +64,11 @@ struct SolveStats {
   int candidates = 0;           // (u, v) pairs that went to validation
   int rejected = 0;             // candidates that failed validation
   int det_evaluations = 0;      // bisection: determinant evaluations (LU factorisations)
-  int systems = 0;              // square-root bins solved (the others cannot hold a solution)
+  int systems = 0;              // systems solved: square-root bins that can hold a solution,
+                                // times both index ratios when the side of arrival is unknown
+  // Bisection: seconds in the coefficient kernels, the root scan of det R(v), and seeding,
+  // polishing and validating candidates (for the benchmark's phase breakdown).
+  double seconds_coefficients = 0, seconds_roots = 0, seconds_validation = 0;
 };
 
 struct Result {

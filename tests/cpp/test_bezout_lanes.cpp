@@ -1,0 +1,133 @@
+// The SIMD-lane Bézout determinants against an independent route: the same Chionh-Zhang-Goldman
+// matrix assembled entry by entry from its closed form and factorised by Eigen's LU in long
+// double, one v at a time. Lanes pick pivots independently, so the v values are spread to make
+// them disagree. Random Bézout matrices are often ill-conditioned, so each comparison allows the
+// error its condition number implies (from an SVD) and skips signs it cannot determine.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "specpoly/bezout_lanes.hpp"
+
+namespace {
+
+template <typename Scalar>
+specpoly::Rows<Scalar> random_rows(std::mt19937& g, int du, int dv) {
+  std::uniform_real_distribution<double> d(-1, 1);
+  specpoly::Rows<Scalar> r;
+  r.du = du;
+  r.dv = dv;
+  r.c.resize(size_t(du + 1) * size_t(dv + 1));
+  for (auto& x : r.c) x = Scalar(d(g));
+  return r;
+}
+
+struct Reference {
+  int sign = 0;
+  double log2 = 0;
+  double condition = 0;
+};
+
+// B[i][j] = sum over k <= min(i, n - 1 - j) of a_(i-k) b_(j+1+k) - b_(i-k) a_(j+1+k), i <= j.
+Reference reference(const specpoly::Rows<double>& a, const specpoly::Rows<double>& b, int n,
+                    double v) {
+  using Long = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  std::vector<long double> av(size_t(n) + 2, 0), bv(size_t(n) + 2, 0);
+  long double pv = 1;
+  for (int j = 0; j <= std::max(a.dv, b.dv); ++j, pv *= v)
+    for (int i = 0; i <= n; ++i) {
+      if (i <= a.du && j <= a.dv) av[i] += a.c[size_t(i) * (a.dv + 1) + j] * pv;
+      if (i <= b.du && j <= b.dv) bv[i] += b.c[size_t(i) * (b.dv + 1) + j] * pv;
+    }
+  Long m(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) {
+      long double s = 0;
+      for (int k = 0; k <= std::min(i, n - 1 - j); ++k)
+        s += av[i - k] * bv[j + 1 + k] - bv[i - k] * av[j + 1 + k];
+      m(i, j) = m(j, i) = s;
+    }
+  const Eigen::PartialPivLU<Long> lu(m);
+  Reference r;
+  r.sign = int(lu.permutationP().determinant());
+  for (int i = 0; i < n; ++i) {
+    const long double d = lu.matrixLU()(i, i);
+    if (d < 0) r.sign = -r.sign;
+    r.log2 += double(std::log2(std::abs(d)));
+  }
+  const Eigen::JacobiSVD<Long> svd(m);
+  const auto& sv = svd.singularValues();
+  r.condition = double(sv(0) / sv(n - 1));
+  return r;
+}
+
+TEST(BezoutLanes, MatchesLongDoubleLuForEverySizeAndLane) {
+  std::mt19937 g(7);
+  int checked_signs = 0;
+  for (int n : {1, 2, 5, 8, 15, 22, 31, 46}) {
+    const auto a = random_rows<double>(g, n / 2, 6), b = random_rows<double>(g, n, 9);
+    std::vector<double> vs;
+    for (int i = 0; i < 37; ++i) vs.push_back(-0.5 + 2.0 * i / 36.0);
+    std::vector<specpoly::SignedLog<double>> out(vs.size());
+    specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data());
+    for (size_t i = 0; i < vs.size(); ++i) {
+      const Reference ref = reference(a, b, n, vs[i]);
+      // Backward-stable elimination: relative error of det about n * condition * epsilon.
+      const double relative = 4.0 * n * ref.condition * 1.1e-16;
+      if (relative > 0.1) continue;
+      ++checked_signs;
+      EXPECT_EQ(out[i].sign, ref.sign) << "n " << n << " v " << vs[i];
+      EXPECT_NEAR(out[i].log2, ref.log2, 2 * relative + 1e-12 * std::abs(ref.log2))
+          << "n " << n << " v " << vs[i] << " condition " << ref.condition;
+    }
+  }
+  EXPECT_GT(checked_signs, 100);  // the conditioning filter must leave most cases in
+}
+
+TEST(BezoutLanes, FloatAgreesWithDoubleWhereWellConditioned) {
+  std::mt19937 g(3);
+  const int n = 8;
+  const auto ad = random_rows<double>(g, 4, 4), bd = random_rows<double>(g, n, 4);
+  specpoly::Rows<float> af, bf;
+  af.du = ad.du, af.dv = ad.dv, bf.du = bd.du, bf.dv = bd.dv;
+  af.c.assign(ad.c.begin(), ad.c.end());
+  bf.c.assign(bd.c.begin(), bd.c.end());
+  std::vector<double> vd;
+  std::vector<float> vf;
+  for (int i = 0; i < 40; ++i) vd.push_back(i / 39.0), vf.push_back(float(i / 39.0));
+  std::vector<specpoly::SignedLog<double>> od(vd.size());
+  std::vector<specpoly::SignedLog<float>> of(vf.size());
+  specpoly::bezout_determinants(ad, bd, n, vd.data(), int(vd.size()), od.data());
+  specpoly::bezout_determinants(af, bf, n, vf.data(), int(vf.size()), of.data());
+  for (size_t i = 0; i < vd.size(); ++i) {
+    const Reference ref = reference(ad, bd, n, vd[i]);
+    // Float: relative error about n * condition * 6e-8.
+    const double relative = 4.0 * n * ref.condition * 6e-8;
+    if (relative > 0.1) continue;
+    EXPECT_EQ(of[i].sign, ref.sign) << "v " << vd[i];
+    EXPECT_NEAR(double(of[i].log2), ref.log2, 2 * relative + 1e-6 * std::abs(ref.log2));
+  }
+}
+
+TEST(BezoutLanes, SingularMatrixIsZeroOrRoundingSized) {
+  // a = b: the Bézout matrix of a polynomial with itself vanishes; with fused multiply-adds its
+  // entries are rounding residues, so the determinant is zero or some 50 bits per row below the
+  // same polynomials' generic one.
+  std::mt19937 g(5);
+  const auto a = random_rows<double>(g, 6, 3), b = random_rows<double>(g, 6, 3);
+  std::vector<double> vs = {0.25, 0.5};
+  std::vector<specpoly::SignedLog<double>> same(vs.size()), generic(vs.size());
+  specpoly::bezout_determinants(a, a, 6, vs.data(), int(vs.size()), same.data());
+  specpoly::bezout_determinants(a, b, 6, vs.data(), int(vs.size()), generic.data());
+  for (size_t i = 0; i < vs.size(); ++i) {
+    ASSERT_NE(generic[i].sign, 0);
+    if (same[i].sign != 0) {
+      EXPECT_LT(same[i].log2, generic[i].log2 - 40 * 6);
+    }
+  }
+}
+
+}  // namespace
