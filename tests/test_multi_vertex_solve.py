@@ -14,12 +14,19 @@ from specpoly.chain import Chain
 from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
-# chain: (cases, minimum recall) at the default bisection settings (128 pieces, 16 halvings),
-# just under what they measure today (RT 0.967, RRR 0.775). Recall below 1 comes from roots of
-# det R(v) closer together than one piece (RT reaches 0.993 with 512 pieces) and, for RRR's
-# 56x56 matrices, from losses not yet diagnosed; issue 3 stays open on these figures. No path is
-# ever reported wrongly.
-CASES = {"RR": (200, 0.98), "RT": (150, 0.96), "TR": (40, 0.95), "TT": (30, 0.9), "RRR": (40, 0.75)}
+# chain: (cases, minimum recall) at the default settings (64 pieces, 3 refinement steps, 4 dent
+# steps). Measured on these seeds: RR 0.999 (2000 cases), RT 0.998 (1000), TR and TT 1.0, RRR
+# 0.91. The bounds sit one or two cases under the measurement, since lane-parallel arithmetic
+# may round differently on another instruction set; docs/benchmarks.md records the figures.
+# RRR's 36x36-and-up Bézout matrices are ill-conditioned enough that det R(v) is noisy; more
+# pieces buy recall there (0.975 at 256), which docs/accuracy.md states.
+CASES = {
+    "RR": (2000, 0.998),
+    "RT": (1000, 0.996),
+    "TR": (300, 0.993),
+    "TT": (150, 0.99),
+    "RRR": (150, 0.86),
+}
 
 
 @pytest.mark.parametrize("chain", sorted(CASES))

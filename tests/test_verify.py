@@ -27,10 +27,15 @@ def test_verify_cli_prints_table_and_passes():
         assert word in result.stdout
 
 
+@pytest.mark.parametrize("precision", ["double", "float"])
 @pytest.mark.parametrize("chain", ["RR", "RT", "TR", "TT"])
-def test_dense_kernels_match_exact_sympy(chain):
-    """Coefficients of the dense (bisection) kernels against exact SymPy polynomials."""
-    report = verify_chain(Chain.parse(chain), samples=2, precision="double", seed=9)
+def test_bisection_kernels_and_bezout_match_exact_sympy(chain, precision):
+    """Coefficients of the bisection chains' kernels against exact SymPy polynomials, and the
+    runtime's R(v) (the SIMD-lane assembly the solver factorises) against the exact Cayley
+    matrix at rational v, each within its precision's threshold."""
+    report = verify_chain(Chain.parse(chain), samples=2, precision=precision, seed=9)
+    limits = THRESHOLDS[precision]
     assert not report.degree_mismatches
-    assert set(report.errors) == {"a", "b"}
-    assert max(report.errors.values()) <= THRESHOLDS["double"]["a"]
+    assert set(report.errors) == {"a", "b", "bezout"}
+    for stage, error in report.errors.items():
+        assert error <= limits[stage], f"{stage}: {error:.3g} > {limits[stage]:.3g}"

@@ -106,7 +106,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
                 str(chain),
                 precision,
                 str(r.samples),
-                # Chains solved by bisection have no unrolled R(v) or det to compare.
+                # Chains solved by bisection have no unrolled det to compare; their R(v) is
+                # checked at rational v.
                 *(
                     f"{r.errors[k]:.1e}" if k in r.errors else "-"
                     for k in ("a", "b", "bezout", "det")

@@ -49,6 +49,31 @@ class ExactSystem:
     det: sympy.Poly
 
 
+def cayley_bezout(a: sympy.Expr, b: sympy.Expr, n: int) -> sympy.Matrix:
+    """The n x n Bézout matrix of a and b in u from the Cayley quotient, in the CZG convention.
+
+    a and b are expressions in u and possibly v; entries are polynomials in v (or rationals).
+    """
+    aw, bw = a.subs(U, W), b.subs(U, W)
+    numerator = sympy.Poly(sympy.expand(a * bw - aw * b), U, W, V, domain="QQ")
+    quotient, remainder = sympy.div(numerator, sympy.Poly(U - W, U, W, V, domain="QQ"))
+    assert remainder.is_zero, "Cayley numerator must be divisible by u - w"
+    # The CZG recurrence yields the negated Cayley matrix; match its sign convention.
+    entries = [[sympy.S.Zero] * n for _ in range(n)]
+    for (i, j, k), c in quotient.terms():
+        entries[i][j] += -c * V**k
+    return sympy.Matrix(entries)
+
+
+def exact_bezout_at(a: sympy.Poly, b: sympy.Poly, v: Fraction) -> sympy.Matrix:
+    """The rational Bézout matrix R(v) of a(., v) and b(., v), by the Cayley quotient."""
+    value = sympy.Rational(v.numerator, v.denominator)
+    av = sympy.Poly(a.as_expr().subs(V, value), U, domain="QQ")
+    bv = sympy.Poly(b.as_expr().subs(V, value), U, domain="QQ")
+    n = max(a.degree(U), b.degree(U))
+    return cayley_bezout(av.as_expr(), bv.as_expr(), n)
+
+
 def exact_system(chain: Chain, values: dict[str, Fraction]) -> ExactSystem:
     """Evaluates the derivation exactly at rational inputs.
 
@@ -60,18 +85,8 @@ def exact_system(chain: Chain, values: dict[str, Fraction]) -> ExactSystem:
         a, b as polynomials in (u, v); R(v) and det R(v) by independent constructions.
     """
     a, b = exact_polynomials(chain, values)
-    n = max(a.degree(U), b.degree(U))
-    aw = a.as_expr().subs(U, W)
-    bw = b.as_expr().subs(U, W)
-    numerator = sympy.Poly(a.as_expr() * bw - aw * b.as_expr(), U, W, V, domain="QQ")
-    quotient, remainder = sympy.div(numerator, sympy.Poly(U - W, U, W, V, domain="QQ"))
-    assert remainder.is_zero, "Cayley numerator must be divisible by u - w"
-    # The CZG recurrence yields the negated Cayley matrix; match its sign convention.
-    entries = [[sympy.S.Zero] * n for _ in range(n)]
-    for (i, j, k), c in quotient.terms():
-        entries[i][j] += -c * V**k
-    bezout = sympy.Matrix(entries)
-    degree = sum(max(sympy.degree(e, V) for e in bezout.row(i)) for i in range(n))
+    bezout = cayley_bezout(a.as_expr(), b.as_expr(), max(a.degree(U), b.degree(U)))
+    degree = sum(max(sympy.degree(e, V) for e in bezout.row(i)) for i in range(bezout.rows))
     points = [sympy.Rational(k, max(degree, 1)) for k in range(degree + 1)]
     samples = [bezout.subs(V, p).det(method="bareiss") for p in points]
     det = sympy.Poly(sympy.interpolate(list(zip(points, samples)), V), V, domain="QQ")

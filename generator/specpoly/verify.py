@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
+import sympy
 
 from . import layout, runtime
 from .chain import Chain
-from .exact import U, V, exact_polynomials, exact_roots, exact_system
+from .exact import U, V, exact_bezout_at, exact_polynomials, exact_roots, exact_system
 from .forward import PlantedCase, plant_chain, plant_many
 from .sqrt_approximant import BINS
 
@@ -143,13 +144,61 @@ def _relative(generated: np.ndarray, exact: np.ndarray) -> float:
     return float(np.max(np.abs(generated - exact)) / scale)
 
 
+# Where the Bézout matrix of chains solved by bisection is checked: R(v) is assembled by the
+# runtime at each v, so it is compared with the exact Cayley matrix at these rational v.
+BEZOUT_POINTS = (Fraction(1, 7), Fraction(1, 2), Fraction(6, 7))
+
+
+def _bezout_term_sizes(a: sympy.Poly, b: sympy.Poly, v: Fraction, n: int) -> np.ndarray:
+    """sum over k of |a|_(i-k) |b|_(j+1+k) + |b|_(i-k) |a|_(j+1+k), |p|_i = sum_j |p_ij| v^j."""
+
+    def sizes(poly: sympy.Poly) -> np.ndarray:
+        out = np.zeros(n + 2)
+        for (i, j), c in poly.terms():
+            out[i] += abs(float(c)) * float(v) ** j
+        return out
+
+    sa, sb = sizes(a), sizes(b)
+    size = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            lo, hi = min(i, j), max(i, j)
+            size[i, j] = sum(
+                sa[lo - k] * sb[hi + 1 + k] + sb[lo - k] * sa[hi + 1 + k]
+                for k in range(min(lo, n - 1 - hi) + 1)
+            )
+    return size
+
+
 def _verify_coefficients(
-    chain: Chain, points: list[dict[str, Fraction]], out: dict, info: dict, report: VerifyReport
+    chain: Chain,
+    points: list[dict[str, Fraction]],
+    rows: np.ndarray,
+    out: dict,
+    info: dict,
+    report: VerifyReport,
 ) -> VerifyReport:
-    """Coefficients and degrees only: chains solved by bisection have no unrolled R(v)."""
-    errors: dict[str, list[float]] = {"a": [], "b": []}
+    """Coefficients, degrees and R(v) at rational v, for chains solved by bisection."""
+    rt = runtime.load()
+    errors: dict[str, list[float]] = {"a": [], "b": [], "bezout": []}
     for k, values in enumerate(points):
         a, b = exact_polynomials(chain, values)
+        generated = rt.bezout_at(
+            str(chain), rows[k : k + 1], [float(v) for v in BEZOUT_POINTS], report.precision
+        )
+        for p, v in enumerate(BEZOUT_POINTS):
+            truth = np.array(exact_bezout_at(a, b, v).tolist(), dtype=float)
+            if truth.shape != generated["matrices"][0, p].shape:
+                report.degree_mismatches.append(f"sample {k}: Bezout size {truth.shape}")
+                continue
+            # Entries cancel (a_i b_j - b_i a_j summed), so the largest exact entry understates
+            # the scale of their rounding: errors are relative to the largest product size,
+            # the same construction on |coefficients| (as a and b are relative to their largest
+            # coefficient).
+            size = _bezout_term_sizes(a, b, v, truth.shape[0])
+            errors["bezout"].append(
+                float(np.max(np.abs(generated["matrices"][0, p] - truth)) / np.max(size))
+            )
         for name, poly, terms in (("a", a, info["a_terms"]), ("b", b, info["b_terms"])):
             truth = np.array([float(poly.coeff_monomial(U**i * V**j)) for i, j in terms])
             errors[name].append(_relative(out[name][k], truth))
@@ -193,7 +242,7 @@ def verify_chain(chain: Chain, samples: int, precision: str, seed: int = 7) -> V
     errors: dict[str, list[float]] = {"a": [], "b": [], "bezout": [], "det": []}
     base = limits["root_base"]
     if not rt.has_expand(str(chain)):
-        return _verify_coefficients(chain, points, out, info, report)
+        return _verify_coefficients(chain, points, rows, out, info, report)
     for k, values in enumerate(points):
         exact = exact_system(chain, values)
         degrees = {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "specpoly/bench.hpp"
+#include "specpoly/bezout_lanes.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/solver.hpp"
@@ -143,6 +144,44 @@ py::dict evaluate_typed(const ChainKernels<Scalar>& k, const Array& inputs) {
   return out;
 }
 
+// R(v) at each v for each input row, from the generated coefficients without truncation.
+template <typename Scalar>
+py::dict bezout_typed(const ChainKernels<Scalar>& k, const Array& inputs,
+                      const std::vector<double>& vs) {
+  const auto in = inputs.unchecked<2>();
+  if (in.shape(1) != k.input_count)
+    throw QueryError("inputs: expected " + std::to_string(k.input_count) + " columns");
+  const py::ssize_t rows = in.shape(0), count = py::ssize_t(vs.size());
+  std::vector<Scalar> x(k.input_count), ca(k.terms_a), cb(k.terms_b), scratch(k.scratch + 1);
+  std::vector<Scalar> v(vs.begin(), vs.end());
+  int size = 0;
+  std::vector<std::vector<Scalar>> all;
+  for (py::ssize_t i = 0; i < rows; ++i) {
+    for (int j = 0; j < k.input_count; ++j) x[j] = Scalar(in(i, j));
+    k.coefficients(x.data(), ca.data(), cb.data(), scratch.data());
+    Rows<Scalar> ra, rb;
+    ra.build(ca.data(), k.exp_a, k.terms_a, Scalar(0));
+    rb.build(cb.data(), k.exp_b, k.terms_b, Scalar(0));
+    const int n = std::max(ra.du, rb.du);
+    if (i > 0 && n != size) throw QueryError("inputs: rows have different u-degrees");
+    size = n;
+    std::vector<Scalar> m(size_t(count) * size_t(n) * size_t(n));
+    bezout_matrices(ra, rb, n, v.data(), int(count), m.data());
+    all.push_back(std::move(m));
+  }
+  Array out({rows, count, py::ssize_t(size), py::ssize_t(size)});
+  auto o = out.mutable_unchecked<4>();
+  for (py::ssize_t i = 0; i < rows; ++i)
+    for (py::ssize_t c = 0; c < count; ++c)
+      for (int r = 0; r < size; ++r)
+        for (int q = 0; q < size; ++q)
+          o(i, c, r, q) = double(all[size_t(i)][(size_t(c) * size + r) * size + q]);
+  py::dict d;
+  d["size"] = size;
+  d["matrices"] = out;
+  return d;
+}
+
 const ChainKernels<double>& chain_or_throw(const std::string& chain) {
   const auto* k = find_chain<double>(chain);
   if (!k)
@@ -200,6 +239,18 @@ PYBIND11_MODULE(_specpoly, m) {
       },
       py::arg("chain"), py::arg("inputs"), py::arg("precision") = "double",
       "Raw generated kernels on rows of the flat input layout: a, b, Bézout entries, det.");
+
+  m.def(
+      "bezout_at",
+      [](const std::string& chain, const Array& inputs, const std::vector<double>& vs,
+         const std::string& precision) {
+        chain_or_throw(chain);
+        if (parse_precision(precision) == Precision::kFloat)
+          return bezout_typed(*find_chain<float>(chain), inputs, vs);
+        return bezout_typed(*find_chain<double>(chain), inputs, vs);
+      },
+      py::arg("chain"), py::arg("inputs"), py::arg("v"), py::arg("precision") = "double",
+      "The solver's Bézout matrices R(v) (SIMD-lane assembly) at given v, per input row.");
 
   m.def(
       "find_roots",

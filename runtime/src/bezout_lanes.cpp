@@ -31,7 +31,7 @@ struct Lanes<float> {
 
 template <typename Scalar>
 void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* vs, int count,
-                  SignedLog<Scalar>* out) {
+                  SignedLog<Scalar>* out, Scalar* matrices) {
   using L = Lanes<Scalar>;
   using V = typename L::V;
   using I = typename L::I;
@@ -76,6 +76,9 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       for (int j = i; j < n - 1; ++j) m[i * n + j] += m[(i - 1) * n + j + 1];
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < i; ++j) m[i * n + j] = m[j * n + i];
+    if (matrices)
+      for (int l = 0; l < kWidth && start + l < count; ++l)
+        for (int e = 0; e < n * n; ++e) matrices[size_t(start + l) * n * n + e] = m[e][l];
 
     // Gaussian elimination with partial pivoting in every lane. Rows are reached through
     // pointers: when every lane picks the same pivot row (neighbouring v mostly do), the
@@ -149,11 +152,22 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
 
 SPECPOLY_CLONES void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n,
                                          const double* v, int count, SignedLog<double>* out) {
-  determinants(a, b, n, v, count, out);
+  determinants(a, b, n, v, count, out, static_cast<double*>(nullptr));
 }
 SPECPOLY_CLONES void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n,
                                          const float* v, int count, SignedLog<float>* out) {
-  determinants(a, b, n, v, count, out);
+  determinants(a, b, n, v, count, out, static_cast<float*>(nullptr));
 }
+
+template <typename Scalar>
+void bezout_matrices(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* v,
+                     int count, Scalar* out) {
+  std::vector<SignedLog<Scalar>> unused(static_cast<size_t>(count));
+  determinants(a, b, n, v, count, unused.data(), out);
+}
+template void bezout_matrices<float>(const Rows<float>&, const Rows<float>&, int, const float*, int,
+                                     float*);
+template void bezout_matrices<double>(const Rows<double>&, const Rows<double>&, int, const double*,
+                                      int, double*);
 
 }  // namespace specpoly

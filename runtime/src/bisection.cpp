@@ -113,6 +113,7 @@ bool straddles(const Triangle& from, const Triangle& to) {
 }
 constexpr double kSeedMargin = 0.01;
 constexpr int kSeedsPerRoot = 2;
+constexpr int kSeedSources = 2;  // roots of a, then of b
 
 // A lower bound of beta / mu over the first triangle, beta = |d|^2 |n|^2 (1 - r^2) + r^2 (d.n)^2
 // the radicand of the first refraction (d = x - start, n the interpolated normal, r = 1 / eta)
@@ -267,7 +268,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const Rows<Scalar>* other[2] = {&rb, &ra};
     for (const Scalar v : roots) {
       bool found = false;
-      for (int which = 0; which < 2 && !found; ++which) {
+      for (int which = 0; which < kSeedSources && !found; ++which) {
         const Rows<Scalar>& rows = which == 0 ? ra : rb;
         if (rows.du < 1) continue;
         Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];

@@ -33,4 +33,10 @@ void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n, co
 void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n, const float* v,
                          int count, SignedLog<float>* out);
 
+// The matrices R(v[k]) themselves, row-major, n * n values each: the same assembly as above (the
+// baseline instruction set), for verification against an exact Bézout matrix.
+template <typename Scalar>
+void bezout_matrices(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* v,
+                     int count, Scalar* out);
+
 }  // namespace specpoly
