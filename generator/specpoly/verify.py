@@ -150,7 +150,7 @@ BEZOUT_POINTS = (Fraction(1, 7), Fraction(1, 2), Fraction(6, 7))
 
 
 def _bezout_term_sizes(a: sympy.Poly, b: sympy.Poly, v: Fraction, n: int) -> np.ndarray:
-    """sum over k of |a|_(i-k) |b|_(j+1+k) + |b|_(i-k) |a|_(j+1+k), |p|_i = sum_j |p_ij| v^j."""
+    """Sizes of the R(v) entries: the CZG sums on |coefficients| at v, |p|_i = sum_j |p_ij| v^j."""
 
     def sizes(poly: sympy.Poly) -> np.ndarray:
         out = np.zeros(n + 2)
