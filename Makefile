@@ -35,7 +35,7 @@ demo: build
 	$(SPECPOLY) demo
 
 bench: build
-	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --markdown docs/benchmarks.md
+	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --settings --markdown docs/benchmarks.md
 
 lint: bootstrap
 	$(VENV)/bin/ruff check generator tests

@@ -119,7 +119,11 @@ BAD = {
     ),
     "eta count": (_bad(eta=[1.0, 1.0]), None, "query.eta: expected a list of 1"),
     "unknown solver": (_bad(solver="newton"), None, "query.solver: unknown solver 'newton'"),
-    "pieces zero": (_bad(solver="bisection", pieces=0), None, "query.pieces: expected an integer"),
+    "pieces negative": (
+        _bad(solver="bisection", pieces=-1),
+        None,
+        "query.pieces: expected an integer",
+    ),
     "truncation": (_bad(truncation=2.0), None, "query.truncation: expected a value in [0, 1)"),
     "expand on RR": (
         _bad(chain="RR", triangles=_tri() * 2, eta=[1.0, 1.0], solver="expand"),

@@ -14,18 +14,18 @@ from specpoly.chain import Chain
 from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
-# chain: (cases, minimum recall) at the default settings (64 pieces, 3 refinement steps, 4 dent
-# steps). Measured on these seeds: RR 0.999 (2000 cases), RT 0.998 (1000), TR and TT 1.0, RRR
-# 0.91. The bounds sit one or two cases under the measurement, since lane-parallel arithmetic
-# may round differently on another instruction set; docs/benchmarks.md records the figures.
-# RRR's 36x36-and-up Bézout matrices are ill-conditioned enough that det R(v) is noisy; more
-# pieces buy recall there (0.975 at 256), which docs/accuracy.md states.
+# chain: (cases, minimum recall) at the default settings (pieces by Bézout size, 3 refinement
+# steps, 4 dent steps). Measured on these seeds: RR 0.999 (2000 cases), RT 0.998 (1000), TR and
+# TT 1.0, RRR 0.94. The bounds sit one or two cases under the measurement, since lane-parallel
+# arithmetic may round differently on another instruction set; docs/benchmarks.md records the
+# figures. RRR's 33x33-and-up Bézout matrices are ill-conditioned enough that det R(v) is noisy
+# on parts of [0, 1]; more pieces buy recall there (docs/design.md).
 CASES = {
     "RR": (2000, 0.998),
     "RT": (1000, 0.996),
     "TR": (300, 0.993),
     "TT": (150, 0.99),
-    "RRR": (150, 0.86),
+    "RRR": (150, 0.92),
 }
 
 
@@ -90,3 +90,14 @@ def test_qz_solver_finds_planted_paths(rt, chain, count, minimum):
             hit |= all(np.linalg.norm(p - q) < 1e-6 for p, q in zip(positions, case.positions))
         found += hit
     assert found >= minimum
+
+
+def test_query_defaults_are_the_runtime_defaults(rt):
+    """The CLI's query defaults mirror the runtime's Options; a drift would change answers."""
+    from specpoly import query
+
+    defaults = rt.default_options()
+    assert defaults["pieces"] == query.DEFAULT_PIECES
+    assert defaults["iterations"] == query.DEFAULT_ITERATIONS
+    assert defaults["dent_steps"] == query.DEFAULT_DENT_STEPS
+    assert defaults["truncation"] == query.DEFAULT_TRUNCATION

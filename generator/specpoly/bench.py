@@ -14,7 +14,8 @@ import numpy as np
 from . import runtime
 from .chain import Chain
 from .exact import exact_roots, exact_system
-from .forward import as_batch, plant_chain, plant_many
+from .forward import PlantedCase, as_batch, plant_chain, plant_many
+from .physics import check_path
 from .verify import sample_inputs
 
 
@@ -55,6 +56,53 @@ def sympy_seconds_per_tuple(chain: Chain, tuples: int) -> float:
     return _SYMPY_CACHE[key]
 
 
+# Planted tuples per multi-vertex chain: enough to resolve recall near 99.9% where a tuple costs
+# microseconds, fewer where it costs milliseconds.
+MULTI_TUPLES = {"RR": 1000, "RT": 500, "TR": 150, "TT": 80}
+MULTI_DEFAULT_TUPLES = 60
+# The settings swept per chain (double): the default, the partition coarser and finer, and QZ
+# where its companion pencil is small enough to run in seconds.
+SWEEP_PIECES = (32, 64, 128)
+QZ_TUPLES = {"R": 200, "T": 200, "RR": 10}
+
+
+def _planted(chain: Chain, tuples: int, seed: int) -> list[PlantedCase]:
+    if len(chain) == 1:
+        return plant_many(seed, str(chain), tuples)
+    rng = np.random.default_rng(seed)
+    return [plant_chain(rng, str(chain)) for _ in range(tuples)]
+
+
+def score(cases: list[PlantedCase], answers: list[dict], precision: str) -> tuple[float, int]:
+    """Recall of the planted paths and the number of returned paths failing the physics check.
+
+    The check is the independent numpy one (physics.py), at the tolerances the tests use.
+    """
+    double = precision == "double"
+    tolerance = 1e-6 if double else 1e-3
+    law, plane, inside = (1e-5, 1e-7, 1e-6) if double else (5e-3, 1e-4, 1e-3)
+    found = invalid = 0
+    for case, answer in zip(cases, answers):
+        hit = False
+        for path in answer["paths"]:
+            positions = [np.array(v["position"]) for v in path["vertices"]]
+            ok, _ = check_path(
+                case.chain,
+                case.start,
+                case.end,
+                list(case.triangles),
+                list(case.eta),
+                positions,
+                law,
+                plane,
+                inside,
+            )
+            invalid += not ok
+            hit |= all(np.linalg.norm(p - q) < tolerance for p, q in zip(positions, case.positions))
+        found += hit
+    return found / len(cases), invalid
+
+
 def bench_chain(
     chain: Chain,
     precision: str = "double",
@@ -62,59 +110,99 @@ def bench_chain(
     repeats: int = 7,
     sympy_tuples: int = 3,
     seed: int = 3,
-    multi_tuples: int = 60,
+    sweep: bool = False,
 ) -> dict[str, Any]:
-    """Benchmarks one chain on planted tuples.
+    """Benchmarks one chain on planted tuples at the default settings.
 
-    Multi-vertex chains cost milliseconds per tuple, so they run on `multi_tuples` tuples and at
-    most three repeats.
+    Multi-vertex chains cost tens of microseconds to milliseconds per tuple, so they run on
+    MULTI_TUPLES tuples and at most three repeats.
+
+    Args:
+        chain: The chain.
+        precision: "double" or "float".
+        tuples: Planted tuples for single-vertex chains.
+        repeats: Timed repeats (the median is reported).
+        sympy_tuples: Tuples of the pure-SymPy baseline (single-vertex chains).
+        seed: Seed of the planted geometry.
+        sweep: Also time and score every setting of :func:`sweep_settings`.
 
     Returns:
-        chain, precision, us_per_tuple, phases (µs per tuple each), recall on the planted set,
-        the SymPy baseline and the machine.
+        chain, precision, us_per_tuple, phases (µs per tuple each), recall and invalid paths on
+        the planted set, determinant evaluations and systems per tuple (bisection), the SymPy
+        baseline, the machine and, with sweep, the settings.
     """
     rt = runtime.load()
     if len(chain) > 1:
-        tuples, repeats = min(tuples, multi_tuples), min(repeats, 3)
-    if len(chain) == 1:
-        cases = plant_many(seed, str(chain), tuples)
-    else:
-        rng = np.random.default_rng(seed)
-        cases = [plant_chain(rng, str(chain)) for _ in range(tuples)]
+        tuples = MULTI_TUPLES.get(str(chain), MULTI_DEFAULT_TUPLES)
+        repeats = min(repeats, 3)
+    cases = _planted(chain, tuples, seed)
     batch = as_batch(cases)
     result = rt.bench(str(chain), *batch, precision=precision, repeats=repeats)
     answers = rt.solve_batch(str(chain), *batch, precision=precision)
-    tolerance = 1e-6 if precision == "double" else 1e-3
-    found = sum(
-        any(
-            all(
-                np.linalg.norm(np.array(v["position"]) - q) < tolerance
-                for v, q in zip(p["vertices"], c.positions)
-            )
-            for p in a["paths"]
-        )
-        for c, a in zip(cases, answers)
-    )
+    recall, invalid = score(cases, answers, precision)
     # The SymPy baseline (exact Cayley determinant) is only practical for single vertices.
     sympy_us = (
         sympy_seconds_per_tuple(chain, sympy_tuples) * 1e6
         if sympy_tuples and len(chain) == 1
         else None
     )
-    return {
+    out = {
         "chain": str(chain),
         "precision": precision,
         "us_per_tuple": result["us_per_tuple"],
         "phases": result["phases"],
         "tuples": result["tuples"],
         "repeats": result["repeats"],
-        "recall": found / len(cases),
+        "recall": recall,
+        "invalid_paths": invalid,
         "paths_per_tuple": result["paths"] / len(cases),
+        "det_evaluations": result["det_evaluations"] if len(chain) > 1 else None,
+        "systems": result["systems"] if len(chain) > 1 else None,
         "flops_per_tuple": rt.chain_info(str(chain))["flops"],
         "sympy_us_per_tuple": sympy_us,
         "speedup_over_sympy": sympy_us / result["us_per_tuple"] if sympy_us else None,
         "machine": machine(),
     }
+    if sweep:
+        out["settings"] = sweep_settings(chain, cases, precision, repeats)
+    return out
+
+
+def sweep_settings(
+    chain: Chain, cases: list[PlantedCase], precision: str, repeats: int
+) -> list[dict[str, Any]]:
+    """Every solver of a chain, and bisection at several partitions, timed and scored."""
+    rt = runtime.load()
+    defaults = rt.default_options()
+    settings: list[dict[str, Any]] = []
+    if len(chain) == 1:
+        settings.append({"solver": "expand"})
+    settings += [{"solver": "bisection", "pieces": m} for m in SWEEP_PIECES]
+    if str(chain) in QZ_TUPLES:
+        settings.append({"solver": "qz"})
+    rows = []
+    for setting in settings:
+        subset = cases[: QZ_TUPLES[str(chain)]] if setting["solver"] == "qz" else cases
+        batch = as_batch(subset)
+        options = {**setting}
+        timed = rt.bench(str(chain), *batch, precision=precision, repeats=repeats, **options)
+        answers = rt.solve_batch(str(chain), *batch, precision=precision, **options)
+        recall, invalid = score(subset, answers, precision)
+        bisection = setting["solver"] == "bisection"
+        rows.append(
+            {
+                "solver": setting["solver"],
+                "pieces": setting.get("pieces") if bisection else None,
+                "iterations": defaults["iterations"] if bisection else None,
+                "dent_steps": defaults["dent_steps"] if bisection else None,
+                "tuples": len(subset),
+                "us_per_tuple": timed["us_per_tuple"],
+                "recall": recall,
+                "invalid_paths": invalid,
+                "det_evaluations": timed["det_evaluations"] if bisection else None,
+            }
+        )
+    return rows
 
 
 def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
@@ -122,7 +210,20 @@ def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
     phases: list[str] = []
     for r in results:
         phases += [p for p in r["phases"] if p not in phases]
-    header = ["chain", "precision", "total µs", *phases, "recall", "flops", "SymPy µs", "speed-up"]
+    header = [
+        "chain",
+        "precision",
+        "tuples",
+        "total µs",
+        *phases,
+        "recall",
+        "invalid",
+        "det evals",
+        "systems",
+        "flops",
+        "SymPy µs",
+        "speed-up",
+    ]
     rows = []
     for r in results:
         sympy_us = r["sympy_us_per_tuple"]
@@ -130,15 +231,47 @@ def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
             [
                 r["chain"],
                 r["precision"],
+                str(r["tuples"]),
                 f"{r['us_per_tuple']:.3f}",
                 *(f"{r['phases'][p]:.3f}" if p in r["phases"] else "-" for p in phases),
                 f"{r['recall']:.4f}",
+                str(r["invalid_paths"]),
+                f"{r['det_evaluations']:.1f}" if r["det_evaluations"] is not None else "-",
+                f"{r['systems']:.2f}" if r["systems"] is not None else "-",
                 str(r["flops_per_tuple"]),
                 f"{sympy_us:.0f}" if sympy_us else "-",
                 f"{r['speedup_over_sympy']:.0f}x" if sympy_us else "-",
             ]
         )
     return header, rows
+
+
+def settings_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """The settings sweep as header and string rows."""
+    header = ["chain", "solver", "pieces", "iterations", "dent steps", "tuples", "µs", "recall"]
+    header += ["invalid", "det evals"]
+    rows = []
+    for r in results:
+        for s in r.get("settings", []):
+            rows.append(
+                [
+                    r["chain"],
+                    s["solver"],
+                    *(str(s[k]) if s[k] is not None else "-" for k in ("pieces", "iterations")),
+                    str(s["dent_steps"]) if s["dent_steps"] is not None else "-",
+                    str(s["tuples"]),
+                    f"{s['us_per_tuple']:.3f}",
+                    f"{s['recall']:.4f}",
+                    str(s["invalid_paths"]),
+                    f"{s['det_evaluations']:.1f}" if s["det_evaluations"] is not None else "-",
+                ]
+            )
+    return header, rows
+
+
+def _markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
+    return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
 
 def markdown_report(results: list[dict[str, Any]], command: str) -> str:
@@ -149,25 +282,33 @@ def markdown_report(results: list[dict[str, Any]], command: str) -> str:
         "",
         f"Written by `specpoly {command}` (run by `make bench`); do not edit by hand.",
         "",
-        f"Machine: {results[0]['machine']}. One thread, median of "
-        f"{results[0]['repeats']} repeats over {results[0]['tuples']} forward-traced tuples "
-        "per chain. Phases are µs per tuple; `recall` is the fraction of planted paths found; "
-        "`SymPy µs` is a pure-SymPy solve (exact system, Cayley Bézout, exact real roots) of "
-        "the same kind of tuple. `flops` is the generated kernels' operation count per tuple.",
+        f"Machine: {results[0]['machine']}. One thread, default settings, median of the "
+        "repeats over the forward-traced tuples of each row. Phases are µs per tuple; `recall` "
+        "is the fraction of planted paths found; `invalid` counts returned paths that fail the "
+        "independent physics check; `det evals` and `systems` are the bisection solver's "
+        "determinant evaluations (LU factorisations of R(v), in SIMD lanes) and polynomial "
+        "systems (square-root bins that can hold a solution, times both index ratios where the "
+        "side of arrival is unknown) per tuple. `SymPy µs` is a pure-SymPy solve (exact "
+        "system, Cayley Bézout, exact real roots) of the same kind of tuple; `flops` is the "
+        "generated kernels' operation count per tuple.",
         "",
-        "Targets (double, one core): R ≤ 1 µs and T ≤ 2 µs per tuple with 100% recall. For "
-        "scale, the authors' code on this machine: hand-vectorised AVX R 0.7–0.9 µs, T 1.7 µs; "
-        "scalar R 10 µs, T 122 µs (and it loses paths whose end points share an x coordinate). "
-        "Float is not faster yet: the kernels run one tuple at a time, so single precision "
-        "buys no extra lanes; batched SIMD evaluation is where it will pay.",
+        "Targets (double, one core, recall ≥ 99.9%, no invalid path): R ≤ 1 µs, T ≤ 2 µs, "
+        "RR ≤ 50 µs, RT ≤ 300 µs, TR ≤ 2 ms, TT ≤ 5 ms. For scale, the authors' code on this "
+        "machine: hand-vectorised AVX R 0.7–0.9 µs, T 1.7 µs; RR bisection (100 pieces, 10 "
+        "halvings) 0.6–1.0 ms at 98.4% recall with 18% of returned paths invalid; TT 15–146 ms.",
         "",
-        "Multi-vertex chains run the bisection solver (128 pieces, 16 halvings, six square-root "
-        "bins when the first vertex refracts) on fewer tuples, timed as one phase. Their "
-        "targets (RR ≤ 50 µs, RT ≤ 300 µs, TR ≤ 2 ms, TT ≤ 5 ms with recall ≥ 99.9%) are not "
-        "met yet; the authors' RR bisection costs 0.6–1.0 ms at 98.4% recall on this machine.",
-        "",
-        "| " + " | ".join(header) + " |",
-        "|" + "|".join("---:" for _ in header) + "|",
+        *_markdown_table(header, rows),
     ]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    s_header, s_rows = settings_rows(results)
+    if s_rows:
+        lines += [
+            "",
+            "## Settings",
+            "",
+            "Every solver, and the bisection solver at coarser and finer partitions (refinement "
+            "and dent steps at their defaults), on the same planted tuples in double (QZ on the "
+            "first few only: its companion pencils are large).",
+            "",
+            *_markdown_table(s_header, s_rows),
+        ]
     return "\n".join(lines) + "\n"

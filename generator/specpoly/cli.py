@@ -133,13 +133,20 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for chain in _chains(args.chain):
         for precision in args.precision.split(","):
             results.append(
-                bench_chain(chain, precision, args.tuples, args.repeats, args.sympy_tuples)
+                bench_chain(
+                    chain,
+                    precision,
+                    args.tuples,
+                    args.repeats,
+                    args.sympy_tuples,
+                    sweep=args.settings and precision == "double",
+                )
             )
     if args.json:
         json.dump(results if len(results) > 1 else results[0], sys.stdout, indent=2)
         sys.stdout.write("\n")
         return 0
-    from .bench import bench_rows, markdown_report
+    from .bench import bench_rows, markdown_report, settings_rows
 
     header, rows = bench_rows(results)
     console = _console()
@@ -150,6 +157,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for row in rows:
         table.add_row(*row)
     console.print(table)
+    s_header, s_rows = settings_rows(results)
+    if s_rows:
+        sweep = Table(title="settings (double)")
+        for column in s_header:
+            sweep.add_column(column, justify="right")
+        for row in s_rows:
+            sweep.add_row(*row)
+        console.print(sweep)
     if args.markdown:
         Path(args.markdown).write_text(markdown_report(results, " ".join(sys.argv[1:])))
         console.print(f"wrote {args.markdown}")
@@ -193,6 +208,9 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--repeats", type=int, default=7)
     b.add_argument("--sympy-tuples", type=int, default=3)
     b.add_argument("--json", action="store_true")
+    b.add_argument(
+        "--settings", action="store_true", help="also sweep solvers and partitions (double)"
+    )
     b.add_argument("--markdown", help="also write the table to this markdown file")
     b.set_defaults(func=cmd_bench)
 

@@ -35,7 +35,7 @@ FIELDS = {
 }
 
 # The runtime's Options defaults (runtime/include/specpoly/query.hpp); a test checks they agree.
-DEFAULT_PIECES = 64
+DEFAULT_PIECES = 0  # 0: the solver picks by Bézout size (64 up to 16x16, else 128)
 DEFAULT_ITERATIONS = 3
 DEFAULT_DENT_STEPS = 4
 DEFAULT_TRUNCATION = 1e-9
@@ -173,7 +173,7 @@ def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
             f"{where}.precision: unknown precision {precision!r} (expected float or double)"
         )
     steps = _integer(data.get("newton_steps", -1), f"{where}.newton_steps", -1, 50)
-    pieces = _integer(data.get("pieces", DEFAULT_PIECES), f"{where}.pieces", 1, 100000)
+    pieces = _integer(data.get("pieces", DEFAULT_PIECES), f"{where}.pieces", 0, 100000)
     iterations = _integer(data.get("iterations", DEFAULT_ITERATIONS), f"{where}.iterations", 0, 60)
     dent_steps = _integer(data.get("dent_steps", DEFAULT_DENT_STEPS), f"{where}.dent_steps", 0, 60)
     truncation = _number(data.get("truncation", DEFAULT_TRUNCATION), f"{where}.truncation")

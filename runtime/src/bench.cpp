@@ -100,7 +100,8 @@ BenchResult bench_bisection(const std::vector<Query>& queries, const Options& op
 template <typename Scalar>
 BenchResult bench_typed(const std::vector<Query>& queries, const Options& options, int repeats) {
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(queries.at(0).chain);
-  if (kernels && (!kernels->determinant || options.solver == Solver::kBisection))
+  if (kernels && (!kernels->determinant || options.solver == Solver::kBisection ||
+                  options.solver == Solver::kQz))
     return bench_bisection<Scalar>(queries, options, repeats);
   std::vector<Phases<Scalar>> phases;
   phases.reserve(queries.size());

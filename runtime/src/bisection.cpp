@@ -100,6 +100,11 @@ bool near_singular_direction(const double j[2][2], double& nu, double& nv) {
   return true;
 }
 
+// The partition when the query leaves it to the solver: det R(v) of a larger Bézout matrix has a
+// higher degree and more closely spaced roots (docs/benchmarks.md, settings: RT recall 0.986 at
+// 64 pieces and 0.992 at 128, RR 0.998 and 1.0 at 1.3x the cost).
+int auto_pieces(int bezout_size) { return bezout_size <= 16 ? 64 : 128; }
+
 // Whether the corners of `from` lie on both sides of the plane of `to`.
 bool straddles(const Triangle& from, const Triangle& to) {
   const Vec3<double> g = cross(to.p[1] - to.p[0], to.p[2] - to.p[0]);
@@ -188,7 +193,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const int n = std::max(ra.du, rb.du);
     if (n < 1) continue;
     s.result.stats.bezout_size = n;
-    const int m = std::max(1, options.pieces);
+    const int m = options.pieces > 0 ? options.pieces : auto_pieces(n);
     const Scalar lo = Scalar(-slack), hi = Scalar(1 + slack);
     std::vector<Scalar> roots;
     if (options.solver == Solver::kQz) qz_roots(ra, rb, n, lo, hi, roots);

@@ -94,7 +94,13 @@ struct Search {
       x = c.v + (hr > hl ? Scalar(0.1) : Scalar(-0.1)) * w;
     if (!(x > lo && x < hi)) x = (lo + hi) / Scalar(2);
     put(x);
-    for (int i = 1; i < k; ++i) put(lo + (hi - lo) * Scalar(i) / Scalar(k));
+    // The other lanes straddle the vertex at growing distances: the notch of a close pair is
+    // narrower than the parabola's aim, and a pair it straddles shows as a sign change.
+    Scalar d = (hi - lo) * Scalar(1.0 / 256);
+    for (int i = 1; i + 1 < k; i += 2, d *= Scalar(4)) {
+      put(x - d);
+      put(x + d);
+    }
   }
 
   // tried: this search's trial samples, with room for three more; new brackets go to spawned,
