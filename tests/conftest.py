@@ -40,16 +40,6 @@ class FloatRing:
 
 def physical(case, positions, law: float, plane: float, inside: float) -> tuple[bool, str]:
     """The independent physics check of a path for a planted case's query."""
-    from specpoly.physics import check_path
+    from specpoly.physics import check_case
 
-    return check_path(
-        case.chain,
-        case.start,
-        case.end,
-        list(case.triangles),
-        list(case.eta),
-        positions,
-        law,
-        plane,
-        inside,
-    )
+    return check_case(case, positions, law, plane, inside)

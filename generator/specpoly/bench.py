@@ -15,7 +15,7 @@ from . import runtime
 from .chain import Chain
 from .exact import exact_roots, exact_system
 from .forward import PlantedCase, as_batch, plant_chain, plant_many
-from .physics import check_path
+from .physics import check_case
 from .verify import sample_inputs
 
 
@@ -86,17 +86,7 @@ def score(cases: list[PlantedCase], answers: list[dict], precision: str) -> tupl
         hit = False
         for path in answer["paths"]:
             positions = [np.array(v["position"]) for v in path["vertices"]]
-            ok, _ = check_path(
-                case.chain,
-                case.start,
-                case.end,
-                list(case.triangles),
-                list(case.eta),
-                positions,
-                law,
-                plane,
-                inside,
-            )
+            ok, _ = check_case(case, positions, law, plane, inside)
             invalid += not ok
             hit |= all(np.linalg.norm(p - q) < tolerance for p, q in zip(positions, case.positions))
         found += hit

@@ -125,6 +125,15 @@ def cmd_verify(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _right_table(title: str, header: list[str], rows: list[list[str]]) -> Table:
+    table = Table(title=title)
+    for column in header:
+        table.add_column(column, justify="right")
+    for row in rows:
+        table.add_row(*row)
+    return table
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Times the solver per phase on one thread."""
     from .bench import bench_chain
@@ -148,23 +157,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return 0
     from .bench import bench_rows, markdown_report, settings_rows
 
-    header, rows = bench_rows(results)
     console = _console()
     console.print(f"machine: {results[0]['machine']}")
-    table = Table(title="median µs per tuple, one thread")
-    for column in header:
-        table.add_column(column, justify="right")
-    for row in rows:
-        table.add_row(*row)
-    console.print(table)
+    console.print(_right_table("median µs per tuple, one thread", *bench_rows(results)))
     s_header, s_rows = settings_rows(results)
     if s_rows:
-        sweep = Table(title="settings (double)")
-        for column in s_header:
-            sweep.add_column(column, justify="right")
-        for row in s_rows:
-            sweep.add_row(*row)
-        console.print(sweep)
+        console.print(_right_table("settings (double)", s_header, s_rows))
     if args.markdown:
         Path(args.markdown).write_text(markdown_report(results, " ".join(sys.argv[1:])))
         console.print(f"wrote {args.markdown}")

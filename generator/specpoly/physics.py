@@ -6,6 +6,8 @@ Snell direction of the incoming one about the interpolated, normalised shading n
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 
@@ -91,3 +93,20 @@ def check_path(
         if error > law_tolerance:
             return False, f"vertex {i}: law violated by {error:.3g}"
     return True, ""
+
+
+def check_case(
+    case: Any, positions: list[np.ndarray], law: float, plane: float, inside: float
+) -> tuple[bool, str]:
+    """check_path for the query of a planted case (forward.PlantedCase)."""
+    return check_path(
+        case.chain,
+        case.start,
+        case.end,
+        list(case.triangles),
+        list(case.eta),
+        positions,
+        law,
+        plane,
+        inside,
+    )
