@@ -281,11 +281,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         const int count =
             find_roots<Capacity::kSize>(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
         std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
-        for (int r = 0; r < count; ++r) {
-          Scalar f, fu, fv, size;
-          other[which]->evaluate(us[r], v, f, fu, fv, size);
-          ranked[r] = {size > Scalar(0) ? abs(f) / size : Scalar(0), us[r]};
-        }
+        for (int r = 0; r < count; ++r) ranked[r] = {other[which]->relative_value(us[r], v), us[r]};
         std::sort(ranked, ranked + count);
         for (int r = 0; r < std::min(count, kSeedsPerRoot); ++r)
           found |= try_seed(ranked[r].second, v);

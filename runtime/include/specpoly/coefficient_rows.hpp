@@ -62,6 +62,27 @@ struct Rows {
     }
   }
 
+  // |f(u, v)| / sum |c u^i v^j|: how nearly (u, v) is a root, without derivatives (seed ranking).
+  Scalar relative_value(Scalar u, Scalar v) const {
+    using std::abs;
+    Scalar pv[Capacity::kVDegree + 1];
+    pv[0] = Scalar(1);
+    for (int j = 1; j <= dv; ++j) pv[j] = pv[j - 1] * v;
+    const Scalar au = abs(u), av = abs(v);
+    Scalar f = Scalar(0), size = Scalar(0);
+    for (int i = du; i >= 0; --i) {
+      const Scalar* row = c.data() + size_t(i) * (dv + 1);
+      Scalar r = Scalar(0), ra = Scalar(0);
+      for (int j = dv; j >= 0; --j) {
+        r = r * v + row[j];
+        ra = ra * av + abs(row[j]);
+      }
+      f = f * u + r;
+      size = size * au + ra;
+    }
+    return size > Scalar(0) ? abs(f) / size : Scalar(0);
+  }
+
   // out[i] = coefficient of u^i at v, for i = 0 .. n (zero beyond du). Powers of v first, so the
   // rows are independent dot products instead of one long Horner dependency chain each.
   void at(Scalar v, Scalar* out, int n) const {
