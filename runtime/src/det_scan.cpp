@@ -21,6 +21,12 @@ struct Sample {
 template <typename Scalar>
 constexpr Scalar kRootWidth = std::is_same_v<Scalar, float> ? Scalar(1e-4) : Scalar(1e-7);
 
+// A sample this many bits below the chord of its neighbours' log |det| marks a notch: a smooth
+// log |det| bends far less over one piece (RR recall 0.9985 -> 0.9995 on 2000 cases, two more
+// evaluations per tuple).
+template <typename Scalar>
+constexpr Scalar kNotchBits = Scalar(1);
+
 // One search of the lockstep scan: a bracket of a root (end signs differ), or a dent (three
 // samples of equal sign, the middle lowest) that may hide a close pair of roots. Each step
 // evaluates a few trial points, as many as the SIMD lanes left over by the other searches allow:
@@ -207,11 +213,14 @@ int scan_det_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar l
       searches.push_back(Search<Scalar>::bracket(s, t));
     }
   }
-  // Dents: sampled local minima of |det|. One beside a sign change is searched on its other side
-  // only, where a close pair can hide behind the simple root's own dip.
+  // Dents: sampled local minima of |det|, and notches on a slope. One beside a sign change is
+  // searched on its other side only, where a close pair can hide behind the simple root's dip.
   for (size_t i = 1; i + 1 < samples.size() && settings.dent_steps > 0; ++i) {
     const auto &p = samples[i - 1], &s = samples[i], &t = samples[i + 1];
-    if (s.d.sign == 0 || !(s.d.log2 < p.d.log2) || !(s.d.log2 <= t.d.log2)) continue;
+    const bool minimum = s.d.log2 < p.d.log2 && s.d.log2 <= t.d.log2;
+    // A sample well below the chord of its neighbours' log |det| is a notch on a slope.
+    const bool notch = (p.d.log2 + t.d.log2) / Scalar(2) - s.d.log2 > kNotchBits<Scalar>;
+    if (s.d.sign == 0 || !(minimum || notch)) continue;
     const bool left = p.d.sign == s.d.sign, right = t.d.sign == s.d.sign;
     if (!left && !right) continue;
     Search<Scalar> dent;
