@@ -190,6 +190,11 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     Rows<Scalar> ra, rb;
     ra.build(s.a, k.exp_a, k.terms_a, Scalar(options.truncation));
     rb.build(s.b, k.exp_b, k.terms_b, Scalar(options.truncation));
+    // Seeds come from, and are polished on, the whole system: truncation serves the
+    // determinant's conditioning, and its dropped powers still move roots a little.
+    Rows<Scalar> fa, fb;
+    fa.build(s.a, k.exp_a, k.terms_a, Scalar(0));
+    fb.build(s.b, k.exp_b, k.terms_b, Scalar(0));
     const int n = std::max(ra.du, rb.du);
     if (n < 1) continue;
     s.result.stats.bezout_size = n;
@@ -232,7 +237,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     };
     auto try_seed = [&](Scalar u, Scalar w) {
       Scalar f[2], size[2];
-      newton_polish(ra, rb, std::max(steps, kSeedPolishSteps), u, w, f, size);
+      newton_polish(fa, fb, std::max(steps, kSeedPolishSteps), u, w, f, size);
       // Cheap rejections before the exact polish: a seed that is no root of (a, b), lies well
       // outside the first triangle, or repeats an earlier seed's root cannot add a path.
       using std::sqrt;
@@ -270,11 +275,11 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const Scalar u_lo = Scalar(-kSeedMargin), u_slack = Scalar(kSeedMargin);
     // Of one polynomial's roots, the common root is where the other polynomial is smallest
     // (relative to its term sizes); the best few are polished, not all of them.
-    const Rows<Scalar>* other[2] = {&rb, &ra};
+    const Rows<Scalar>* other[2] = {&fb, &fa};
     for (const Scalar v : roots) {
       bool found = false;
       for (int which = 0; which < kSeedSources && !found; ++which) {
-        const Rows<Scalar>& rows = which == 0 ? ra : rb;
+        const Rows<Scalar>& rows = which == 0 ? fa : fb;
         if (rows.du < 1) continue;
         Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
         rows.at(v, cu, rows.du);
