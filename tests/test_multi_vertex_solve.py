@@ -15,8 +15,8 @@ from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
 # chain: (cases, minimum recall) at the default settings (pieces by Bézout size, 3 refinement
-# steps, 4 dent steps). Measured on these seeds: RR 0.9995 (2000 cases), RT 0.999 (1000), TR and
-# TT 1.0, RRR 0.987. The bounds sit one or two cases under the measurement, since lane-parallel
+# steps, 4 dent steps). Measured on these seeds: RR 1.0 (2000 cases), RT 0.999 (1000), TR and TT
+# 1.0, RRR 0.993. The bounds sit one or two cases under the measurement, since lane-parallel
 # arithmetic may round differently on another instruction set; docs/benchmarks.md records the
 # figures on another seed. RRR's 33x33-and-up Bézout matrices are ill-conditioned enough that
 # det R(v) is noisy on parts of [0, 1] (docs/design.md).

@@ -103,7 +103,9 @@ bool near_singular_direction(const double j[2][2], double& nu, double& nv) {
 // The partition when the query leaves it to the solver: det R(v) of a larger Bézout matrix has a
 // higher degree and more closely spaced roots (docs/benchmarks.md, settings: RT recall 0.986 at
 // 64 pieces and 0.992 at 128, RR 0.998 and 1.0 at 1.3x the cost).
-int auto_pieces(int bezout_size) { return bezout_size <= 16 ? 64 : 128; }
+// The scan evaluates pieces + 3 samples in batches of 8 (double) or 16 (float) lanes: 69 and 133
+// pieces fill the batches that 64 and 128 pieces leave nearly empty, a finer grid at no cost.
+int auto_pieces(int bezout_size) { return bezout_size <= 16 ? 69 : 133; }
 
 // Whether the corners of `from` lie on both sides of the plane of `to`.
 bool straddles(const Triangle& from, const Triangle& to) {

@@ -31,7 +31,7 @@ enum class Solver { kAuto, kExpand, kBisection, kQz };
 
 struct Options {
   Solver solver = Solver::kAuto;
-  int pieces = 0;      // bisection: uniform pieces of [0, 1]; 0: 64 up to 16x16 Bézout, else 128
+  int pieces = 0;      // bisection: uniform pieces of [0, 1]; 0: 69 up to 16x16 Bézout, else 133
   int iterations = 3;  // bisection: refinement steps per root bracket (each ~1000x narrower)
   int dent_steps = 4;  // bisection: steps searching a dip of |det| for a close pair of roots
   double truncation = 1e-9;  // bisection: drop terms below this times the largest coefficient
