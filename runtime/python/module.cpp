@@ -160,8 +160,8 @@ py::dict bezout_typed(const ChainKernels<Scalar>& k, const Array& inputs,
     for (int j = 0; j < k.input_count; ++j) x[j] = Scalar(in(i, j));
     k.coefficients(x.data(), ca.data(), cb.data(), scratch.data());
     Rows<Scalar> ra, rb;
-    ra.build(ca.data(), k.exp_a, k.terms_a, Scalar(0));
-    rb.build(cb.data(), k.exp_b, k.terms_b, Scalar(0));
+    ra.build(ca.data(), k.exp_a, k.terms_a);
+    rb.build(cb.data(), k.exp_b, k.terms_b);
     const int n = std::max(ra.du, rb.du);
     if (i > 0 && n != size) throw QueryError("inputs: rows have different u-degrees");
     size = n;

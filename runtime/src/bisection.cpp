@@ -101,10 +101,10 @@ bool near_singular_direction(const double j[2][2], double& nu, double& nv) {
 }
 
 // The partition when the query leaves it to the solver: det R(v) of a larger Bézout matrix has a
-// higher degree and more closely spaced roots (docs/benchmarks.md, settings: RT recall 0.986 at
-// 64 pieces and 0.992 at 128, RR 0.998 and 1.0 at 1.3x the cost).
-// The scan evaluates pieces + 3 samples in batches of 8 (double) or 16 (float) lanes: 69 and 133
-// pieces fill the batches that 64 and 128 pieces leave nearly empty, a finer grid at no cost.
+// higher degree and more closely spaced roots, so it gets a finer grid (the settings table of
+// docs/benchmarks.md shows recall against pieces). The scan evaluates pieces + 3 samples in batches
+// of 8 (double) or 16 (float) lanes: 69 and 133 pieces fill the batches that 64 and 128 pieces
+// leave nearly empty, a finer grid at no cost.
 int auto_pieces(int bezout_size) { return bezout_size <= 16 ? 69 : 133; }
 
 // Whether the corners of `from` lie on both sides of the plane of `to`.
@@ -189,14 +189,22 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const auto t1 = Clock::now();
     s.result.stats.seconds_coefficients += std::chrono::duration<double>(t1 - t0).count();
     if (s.result.stats.degenerate) continue;
-    Rows<Scalar> ra, rb;
-    ra.build(s.a, k.exp_a, k.terms_a, Scalar(options.truncation));
-    rb.build(s.b, k.exp_b, k.terms_b, Scalar(options.truncation));
-    // Seeds come from, and are polished on, the whole system: truncation serves the
-    // determinant's conditioning, and its dropped powers still move roots a little.
+    // Seeds come from, and are polished on, the whole system (fa, fb); the determinant is taken
+    // of the truncated one (ra, rb), which serves its conditioning, while the dropped powers
+    // still move roots a little.
     Rows<Scalar> fa, fb;
-    fa.build(s.a, k.exp_a, k.terms_a, Scalar(0));
-    fb.build(s.b, k.exp_b, k.terms_b, Scalar(0));
+    fa.build(s.a, k.exp_a, k.terms_a);
+    fb.build(s.b, k.exp_b, k.terms_b);
+    // Most systems lose no power of u to truncation, and then share the whole system's rows.
+    Rows<Scalar> ta, tb;
+    auto truncate = [&](const Rows<Scalar>& full, Rows<Scalar>& kept) -> const Rows<Scalar>& {
+      const Scalar cutoff = Scalar(options.truncation);
+      if (full.kept_degree(cutoff) == full.du) return full;
+      kept = full.truncated(cutoff);
+      return kept;
+    };
+    const Rows<Scalar>& ra = truncate(fa, ta);
+    const Rows<Scalar>& rb = truncate(fb, tb);
     const int n = std::max(ra.du, rb.du);
     if (n < 1) continue;
     s.result.stats.bezout_size = n;
@@ -219,6 +227,16 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     // conditioning lets its sign be, so the first polish runs to convergence (it stops at the
     // rounding level) rather than a fixed few steps.
     std::vector<std::pair<Scalar, Scalar>> polished;
+    // Exact-law polish of (u, v) in place, exact trace and validation of every vertex; the path
+    // is added (once) when valid.
+    auto accept = [&](double& u, double& v, int polish_steps) {
+      if (!polish_chain(query, u, v, polish_steps) || !trace_chain(query, u, v, path)) return false;
+      const Verdict verdict =
+          check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
+      if (verdict.valid)
+        add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
+      return verdict.valid;
+    };
     // The square-root approximant perturbs the system by up to 1e-3, enough to merge two
     // nearby exact paths into one approximate root (or none). An exact path with a nearly
     // singular Jacobian may have such a sibling: it is sought along the null direction.
@@ -229,12 +247,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       if (!near_singular_direction(j, nu, nv)) return;
       for (const double t : kSiblingOffsets) {
         double su = u + t * nu, sv = v + t * nv;
-        if (!polish_chain(query, su, sv, kSeedPolishSteps) || !trace_chain(query, su, sv, path))
-          continue;
-        const Verdict verdict =
-            check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
-        if (verdict.valid)
-          add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
+        accept(su, sv, kSeedPolishSteps);
       }
     };
     auto try_seed = [&](Scalar u, Scalar w) {
@@ -255,18 +268,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       polished.emplace_back(u, w);
       ++s.result.stats.candidates;
       double ud = double(u), vd = double(w);
-      if (!polish_chain(query, ud, vd, std::max(steps + 1, kSeedPolishSteps)) ||
-          !trace_chain(query, ud, vd, path)) {
+      if (!accept(ud, vd, std::max(steps + 1, kSeedPolishSteps))) {
         ++s.result.stats.rejected;
         return false;
       }
-      const Verdict verdict =
-          check_chain(query, path, phases.inside_tolerance(), phases.law_tolerance());
-      if (!verdict.valid) {
-        ++s.result.stats.rejected;
-        return false;
-      }
-      add_path(s.result.paths, Path{path, verdict.residual}, same_path_distance<Scalar>());
       if (approximant) seek_sibling(ud, vd);
       return true;
     };

@@ -9,27 +9,46 @@
 
 namespace specpoly {
 
-// rows[i * (dv + 1) + j] is the u^i v^j coefficient. Truncation drops the powers of u whose
-// coefficients are all below the cutoff, so du is the degree that remains and the Bézout matrix
-// is built at it; a power that stays keeps all its terms, since dropping single small terms of
-// the leading power can leave a leading coefficient that changes sign on [0, 1], and the
-// determinant then changes sign with it.
+// rows[i * (dv + 1) + j] is the u^i v^j coefficient; du is the actual degree in u (powers whose
+// coefficients all vanish are dropped, so degree drops at runtime shrink the Bézout matrix).
 template <typename Scalar>
 struct Rows {
   int du = -1, dv = 0;
   std::vector<Scalar> c;
 
-  void build(const Scalar* coeffs, const int (*e)[2], int terms, Scalar cutoff) {
+  void build(const Scalar* coeffs, const int (*e)[2], int terms) {
     du = -1;
     dv = 0;
     for (int k = 0; k < terms; ++k) {
-      if (std::abs(coeffs[k]) > cutoff) du = std::max(du, e[k][0]);
+      if (std::abs(coeffs[k]) > Scalar(0)) du = std::max(du, e[k][0]);
     }
     for (int k = 0; k < terms; ++k)
       if (e[k][0] <= du) dv = std::max(dv, e[k][1]);
     c.assign(size_t(std::max(du, 0) + 1) * size_t(dv + 1), Scalar(0));
     for (int k = 0; k < terms; ++k)
       if (e[k][0] <= du) c[size_t(e[k][0]) * (dv + 1) + e[k][1]] = coeffs[k];
+  }
+
+  // Truncation drops the powers of u whose coefficients are all below the cutoff, and the Bézout
+  // matrix is built at the degree that remains; a power that stays keeps all its terms, since
+  // dropping single small terms of the leading power can leave a leading coefficient that changes
+  // sign on [0, 1], and the determinant then changes sign with it. This is that degree.
+  int kept_degree(Scalar cutoff) const {
+    for (int i = du; i >= 0; --i)
+      for (int j = 0; j <= dv; ++j)
+        if (std::abs(c[size_t(i) * (dv + 1) + j]) > cutoff) return i;
+    return -1;
+  }
+
+  // These rows truncated at the cutoff: the powers of u above kept_degree dropped, the layout
+  // otherwise the same.
+  Rows truncated(Scalar cutoff) const {
+    Rows out;
+    out.du = kept_degree(cutoff);
+    out.dv = dv;
+    out.c.assign(size_t(std::max(out.du, 0) + 1) * size_t(dv + 1), Scalar(0));
+    std::copy(c.begin(), c.begin() + std::ptrdiff_t(out.du + 1) * (dv + 1), out.c.begin());
+    return out;
   }
 
   // f, df/du, df/dv and sum |c u^i v^j| at (u, v), as Bivariate::evaluate; the dense rows make
