@@ -124,6 +124,11 @@ BAD = {
         None,
         "query.pieces: expected an integer",
     ),
+    "dent steps": (
+        _bad(solver="bisection", dent_steps=-2),
+        None,
+        "query.dent_steps: expected an integer",
+    ),
     "truncation": (_bad(truncation=2.0), None, "query.truncation: expected a value in [0, 1)"),
     "expand on RR": (
         _bad(chain="RR", triangles=_tri() * 2, eta=[1.0, 1.0], solver="expand"),
