@@ -15,17 +15,19 @@ from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
 # chain: (cases, minimum recall) at the default settings (pieces by Bézout size, 3 refinement
-# steps, 4 dent steps). Measured on these seeds: RR 1.0 (2000 cases), RT 0.999 (1000), TR and TT
-# 1.0, RRR 0.993. The bounds sit one or two cases under the measurement, since lane-parallel
-# arithmetic may round differently on another instruction set; docs/benchmarks.md records the
-# figures on another seed. RRR's 33x33-and-up Bézout matrices are ill-conditioned enough that
-# det R(v) is noisy on parts of [0, 1] (docs/design.md).
+# steps, 4 dent steps). RR and RT are held to the target recall, 99.9% (measured on this seed: 1.0
+# of 2000 and of 1000). Measured for the others: TR 0.997 (1000), TT 1.0 (500), RRR 0.987 (150);
+# their bounds sit a case under the measurement, since lane-parallel arithmetic may round
+# differently on another instruction set. docs/benchmarks.md records the figures on another
+# seed. TR's misses are not recovered by finer partitions, more steps or another truncation; RRR's
+# 33x33-and-up Bézout matrices are ill-conditioned enough that det R(v) is noisy on parts of
+# [0, 1] (docs/design.md).
 CASES = {
-    "RR": (2000, 0.9985),
-    "RT": (1000, 0.997),
-    "TR": (300, 0.993),
-    "TT": (150, 0.99),
-    "RRR": (150, 0.97),
+    "RR": (2000, 0.999),
+    "RT": (1000, 0.999),
+    "TR": (1000, 0.996),
+    "TT": (500, 0.998),
+    "RRR": (150, 0.98),
 }
 
 

@@ -58,7 +58,7 @@ def sympy_seconds_per_tuple(chain: Chain, tuples: int) -> float:
 
 # Planted tuples per multi-vertex chain: enough to resolve recall near 99.9% where a tuple costs
 # microseconds, fewer where it costs milliseconds.
-MULTI_TUPLES = {"RR": 1000, "RT": 500, "TR": 150, "TT": 80}
+MULTI_TUPLES = {"RR": 2000, "RT": 1000, "TR": 500, "TT": 300}
 MULTI_DEFAULT_TUPLES = 60
 # The settings swept per chain (double): the default, the partition coarser and finer, and QZ
 # where its companion pencil is small enough to run in seconds.

@@ -60,10 +60,11 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
         V acc[4] = {V{}, V{}, V{}, V{}};
         if (i <= r.du) {
           const Scalar* row = r.c.data() + size_t(i) * (r.dv + 1);
+          const int width = r.width[size_t(i)];
           int j = 0;
-          for (; j + 3 <= r.dv; j += 4)
+          for (; j + 4 <= width; j += 4)
             for (int q = 0; q < 4; ++q) acc[q] += row[j + q] * pv[j + q];
-          for (; j <= r.dv; ++j) acc[0] += row[j] * pv[j];
+          for (; j < width; ++j) acc[0] += row[j] * pv[j];
         }
         o[i] = (acc[0] + acc[1]) + (acc[2] + acc[3]);
       }

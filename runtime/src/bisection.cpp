@@ -80,6 +80,9 @@ using Clock = std::chrono::steady_clock;
 // and the singular-value ratio below which it is.
 constexpr double kSiblingOffsets[] = {-0.04, -0.015, 0.015, 0.04};
 constexpr double kNearSingular = 0.05;
+// The sine of the crossing angle of a = 0 and b = 0 below which a path's neighbourhood is searched.
+// Measured on RR: 0.1 finds the 5 paths of 4000 that 0.02 misses, for about 1 µs per tuple.
+constexpr double kGrazing = 0.1;
 
 // The unit right singular vector of the smaller singular value of a 2x2 matrix, when the ratio
 // of the singular values is below kNearSingular.
@@ -250,30 +253,56 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         accept(su, sv, kSeedPolishSteps);
       }
     };
-    auto try_seed = [&](Scalar u, Scalar w) {
-      Scalar f[2], size[2];
-      newton_polish(fa, fb, std::max(steps, kSeedPolishSteps), u, w, f, size);
+    // What a seed led to: no root of (a, b) to try (none, or one outside the first triangle), a
+    // root that an earlier seed already tried, a root that is no path, or a path.
+    enum class Seed { kNone, kRepeat, kNoPath, kPath };
+    // Where the curves a = 0 and b = 0 cross at a small angle, a second crossing (a second path)
+    // can lie close by, inside the same piece of the partition or the same basin of Newton: it is
+    // sought from seeds along the tangent of a = 0, after every root has had its seeds. (An
+    // approximated system's siblings come from the exact chain instead, below.)
+    std::vector<std::pair<Scalar, Scalar>> siblings;
+    auto try_seed = [&](Scalar u, Scalar w, bool sibling = false) {
+      Scalar f[2], size[2], g[4];
+      const Scalar u0 = u, w0 = w;
+      newton_polish(fa, fb, std::max(steps, kSeedPolishSteps), u, w, f, size, g);
       // Cheap rejections before the exact polish: a seed that is no root of (a, b), lies well
       // outside the first triangle, or repeats an earlier seed's root cannot add a path.
       using std::sqrt;
       const Scalar loose = sqrt(std::numeric_limits<Scalar>::epsilon());
       // An approximated system's roots sit up to the approximant's error away from the paths.
       const Scalar margin = Scalar(16) * Scalar(slack) + Scalar(approximant ? 0.05 : 1e-3);
-      if (!(abs(f[0]) <= loose * size[0] && abs(f[1]) <= loose * size[1]) || !(u > -margin) ||
-          !(w > -margin) || !(u + w < 1 + margin))
-        return false;
+      if (!(abs(f[0]) <= loose * size[0] && abs(f[1]) <= loose * size[1])) {
+        // The approximant can lift two nearby exact paths off each other so that the curves no
+        // longer cross (det R keeps only a dent, whose bottom is the seed): the exact chain is
+        // polished from the seed itself. Measured: TR misses 14 -> 11 and TT 3 -> 2 per 4000
+        // and 2000 planted paths, for about 1% more time.
+        if (approximant) {
+          double ud = double(u0), vd = double(w0);
+          if (accept(ud, vd, kSeedPolishSteps)) return Seed::kPath;
+        }
+        return Seed::kNone;
+      }
+      if (!(u > -margin) || !(w > -margin) || !(u + w < 1 + margin)) return Seed::kNone;
       for (const auto& [pu, pv] : polished)
         if (abs(pu - u) + abs(pv - w) < Scalar(64) * std::numeric_limits<Scalar>::epsilon())
-          return false;
+          return Seed::kRepeat;
       polished.emplace_back(u, w);
       ++s.result.stats.candidates;
       double ud = double(u), vd = double(w);
       if (!accept(ud, vd, std::max(steps + 1, kSeedPolishSteps))) {
         ++s.result.stats.rejected;
-        return false;
+        return Seed::kNoPath;
       }
       if (approximant) seek_sibling(ud, vd);
-      return true;
+      if (!approximant && !sibling) {
+        const Scalar na = std::hypot(g[0], g[1]), nb = std::hypot(g[2], g[3]);
+        if (na > 0 && nb > 0 && abs(g[0] * g[3] - g[1] * g[2]) < Scalar(kGrazing) * na * nb) {
+          const Scalar tu = -g[1] / na, tv = g[0] / na;
+          for (const double t : kSiblingOffsets)
+            siblings.emplace_back(u + Scalar(t) * tu, w + Scalar(t) * tv);
+        }
+      }
+      return Seed::kPath;
     };
     // Seeds for u are the real roots of a(., v), the lower-degree constraint. Where the curve
     // a = 0 turns vertical at the solution, those roots are a near-double pair that rounding in
@@ -283,9 +312,13 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     // Of one polynomial's roots, the common root is where the other polynomial is smallest
     // (relative to its term sizes); the best few are polished, not all of them.
     const Rows<Scalar>* other[2] = {&fb, &fa};
+    // A root of det R is settled by a path, or by a seed that leads to a root tried before: det
+    // R's roots come in close clusters around one common root (double roots, rounding), and
+    // the cluster's first member answered for it. A tried root that is no path does not settle
+    // its v: another common root may share it (seen on RRR, where the b seeds then find it).
     for (const Scalar v : roots) {
-      bool found = false;
-      for (int which = 0; which < kSeedSources && !found; ++which) {
+      bool settled = false;
+      for (int which = 0; which < kSeedSources && !settled; ++which) {
         const Rows<Scalar>& rows = which == 0 ? fa : fb;
         if (rows.du < 1) continue;
         Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
@@ -295,10 +328,13 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
         for (int r = 0; r < count; ++r) ranked[r] = {other[which]->relative_value(us[r], v), us[r]};
         std::sort(ranked, ranked + count);
-        for (int r = 0; r < std::min(count, kSeedsPerRoot); ++r)
-          found |= try_seed(ranked[r].second, v);
+        for (int r = 0; r < std::min(count, kSeedsPerRoot); ++r) {
+          const Seed seed = try_seed(ranked[r].second, v);
+          settled |= seed == Seed::kRepeat || seed == Seed::kPath;
+        }
       }
     }
+    for (const auto& [u, w] : siblings) try_seed(u, w, true);
     s.result.stats.seconds_validation += std::chrono::duration<double>(Clock::now() - t2).count();
   }
 }

@@ -17,12 +17,9 @@ namespace {
 template <typename Scalar>
 specpoly::Rows<Scalar> random_rows(std::mt19937& g, int du, int dv) {
   std::uniform_real_distribution<double> d(-1, 1);
-  specpoly::Rows<Scalar> r;
-  r.du = du;
-  r.dv = dv;
-  r.c.resize(size_t(du + 1) * size_t(dv + 1));
-  for (auto& x : r.c) x = Scalar(d(g));
-  return r;
+  std::vector<Scalar> c(size_t(du + 1) * size_t(dv + 1));
+  for (auto& x : c) x = Scalar(d(g));
+  return specpoly::Rows<Scalar>::dense(du, dv, std::move(c));
 }
 
 struct Reference {
@@ -91,10 +88,8 @@ TEST(BezoutLanes, FloatAgreesWithDoubleWhereWellConditioned) {
   std::mt19937 g(3);
   const int n = 8;
   const auto ad = random_rows<double>(g, 4, 4), bd = random_rows<double>(g, n, 4);
-  specpoly::Rows<float> af, bf;
-  af.du = ad.du, af.dv = ad.dv, bf.du = bd.du, bf.dv = bd.dv;
-  af.c.assign(ad.c.begin(), ad.c.end());
-  bf.c.assign(bd.c.begin(), bd.c.end());
+  const auto af = specpoly::Rows<float>::dense(ad.du, ad.dv, {ad.c.begin(), ad.c.end()});
+  const auto bf = specpoly::Rows<float>::dense(bd.du, bd.dv, {bd.c.begin(), bd.c.end()});
   std::vector<double> vd;
   std::vector<float> vf;
   for (int i = 0; i < 40; ++i) vd.push_back(i / 39.0), vf.push_back(float(i / 39.0));

@@ -74,10 +74,11 @@ struct Bivariate {
 // Newton steps on a(u, v) = b(u, v) = 0 from a seed. Stops at the rounding level of both
 // constraints, or when a step is long (the seed was not in this root's basin: keep it). On return
 // f holds a and b at (u, v) and size their term sizes, for the caller's residual test.
-// Poly is any type with evaluate(u, v, f, fu, fv, size) as Bivariate's.
+// Poly is any type with evaluate(u, v, f, fu, fv, size) as Bivariate's. gradients, when given,
+// receive (da/du, da/dv, db/du, db/dv) at the returned point.
 template <typename Scalar, typename Poly>
 void newton_polish(const Poly& fa, const Poly& fb, int steps, Scalar& u, Scalar& v, Scalar f[2],
-                   Scalar size[2]) {
+                   Scalar size[2], Scalar* gradients = nullptr) {
   using std::abs;
   const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
   Scalar au, av, bu, bv;
@@ -100,6 +101,7 @@ void newton_polish(const Poly& fa, const Poly& fb, int steps, Scalar& u, Scalar&
     fa.evaluate(u, v, f[0], au, av, size[0]);
     fb.evaluate(u, v, f[1], bu, bv, size[1]);
   }
+  if (gradients) gradients[0] = au, gradients[1] = av, gradients[2] = bu, gradients[3] = bv;
 }
 
 // The bivariate view of the unrolled (single-vertex) chains; their v-exponents are bounded by the

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "specpoly/chain_table.hpp"
@@ -15,6 +16,9 @@ template <typename Scalar>
 struct Rows {
   int du = -1, dv = 0;
   std::vector<Scalar> c;
+  // width[i]: the entries of row i up to its last nonzero one. The systems are triangular (total
+  // degree bounds i + j), so this halves the work of every evaluation.
+  std::vector<int> width;
 
   void build(const Scalar* coeffs, const int (*e)[2], int terms) {
     du = -1;
@@ -25,8 +29,25 @@ struct Rows {
     for (int k = 0; k < terms; ++k)
       if (e[k][0] <= du) dv = std::max(dv, e[k][1]);
     c.assign(size_t(std::max(du, 0) + 1) * size_t(dv + 1), Scalar(0));
+    width.assign(size_t(std::max(du, 0) + 1), 0);
     for (int k = 0; k < terms; ++k)
-      if (e[k][0] <= du) c[size_t(e[k][0]) * (dv + 1) + e[k][1]] = coeffs[k];
+      if (e[k][0] <= du && std::abs(coeffs[k]) > Scalar(0)) {
+        c[size_t(e[k][0]) * (dv + 1) + e[k][1]] = coeffs[k];
+        width[size_t(e[k][0])] = std::max(width[size_t(e[k][0])], e[k][1] + 1);
+      }
+  }
+
+  // Rows from a dense (du + 1) x (dv + 1) table of coefficients.
+  static Rows dense(int du, int dv, std::vector<Scalar> values) {
+    Rows out;
+    out.du = du;
+    out.dv = dv;
+    out.c = std::move(values);
+    out.width.assign(size_t(std::max(du, 0) + 1), 0);
+    for (int i = 0; i <= du; ++i)
+      for (int j = 0; j <= dv; ++j)
+        if (std::abs(out.c[size_t(i) * (dv + 1) + j]) > Scalar(0)) out.width[size_t(i)] = j + 1;
+    return out;
   }
 
   // Truncation drops the powers of u whose coefficients are all below the cutoff, and the Bézout
@@ -48,6 +69,7 @@ struct Rows {
     out.dv = dv;
     out.c.assign(size_t(std::max(out.du, 0) + 1) * size_t(dv + 1), Scalar(0));
     std::copy(c.begin(), c.begin() + std::ptrdiff_t(out.du + 1) * (dv + 1), out.c.begin());
+    out.width.assign(width.begin(), width.begin() + std::max(out.du, 0) + 1);
     return out;
   }
 
@@ -69,7 +91,7 @@ struct Rows {
     for (int i = du; i >= 0; --i) {
       const Scalar* row = c.data() + size_t(i) * (dv + 1);
       Scalar r = Scalar(0), rv = Scalar(0), ra = Scalar(0);
-      for (int j = 0; j <= dv; ++j) {
+      for (int j = 0; j < width[size_t(i)]; ++j) {
         r += row[j] * pv[j];
         rv += row[j] * dpv[j];
         ra += abs(row[j]) * apv[j];
@@ -92,7 +114,7 @@ struct Rows {
     for (int i = du; i >= 0; --i) {
       const Scalar* row = c.data() + size_t(i) * (dv + 1);
       Scalar r = Scalar(0), ra = Scalar(0);
-      for (int j = dv; j >= 0; --j) {
+      for (int j = width[size_t(i)] - 1; j >= 0; --j) {
         r = r * v + row[j];
         ra = ra * av + abs(row[j]);
       }
@@ -112,7 +134,7 @@ struct Rows {
       Scalar acc = Scalar(0);
       if (i <= du) {
         const Scalar* row = c.data() + size_t(i) * (dv + 1);
-        for (int j = 0; j <= dv; ++j) acc += row[j] * pv[j];
+        for (int j = 0; j < width[size_t(i)]; ++j) acc += row[j] * pv[j];
       }
       out[i] = acc;
     }
