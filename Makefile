@@ -8,7 +8,7 @@ JOBS ?= $(shell nproc)
 STAMP := $(VENV)/.requirements.stamp
 CHAINS ?= R,T,RR,RT,TR,TT,RRR
 
-.PHONY: all bootstrap generate build test test-cpp test-py demo bench lint format clean
+.PHONY: all bootstrap generate build test test-cpp test-py demo bench tradeoff lint format clean
 
 all: build
 
@@ -36,6 +36,9 @@ demo: build
 
 bench: build
 	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --settings --markdown docs/benchmarks.md
+
+tradeoff: build
+	$(SPECPOLY) bench --tradeoff --chain R,T,RR,TT --plot docs/tradeoff.png --markdown docs/tradeoff.md
 
 lint: bootstrap
 	$(VENV)/bin/ruff check generator tests

@@ -14,9 +14,10 @@ from specpoly.chain import Chain
 from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
-# chain: (cases, minimum recall) at the default settings (pieces by Bézout size, 3 refinement
+# chain: (cases, minimum recall) at the default settings (pieces picked by the solver, 3 refinement
 # steps, 4 dent steps). RR and RT are held to the target recall, 99.9% (measured on this seed: 1.0
-# of 2000 and of 1000). Measured for the others: TR 0.997 (1000), TT 1.0 (500), RRR 0.987 (150);
+# of 2000 and of 1000). Measured for the others: TR 0.997 (1000), TT 0.998 (500; 1.0 at 133
+# pieces, the same 1 miss in 1500 over three seeds at either), RRR 0.987 (150);
 # their bounds sit a case under the measurement, since lane-parallel arithmetic may round
 # differently on another instruction set. docs/benchmarks.md records the figures on another
 # seed. TR's misses are not recovered by finer partitions, more steps or another truncation; RRR's
@@ -26,7 +27,7 @@ CASES = {
     "RR": (2000, 0.999),
     "RT": (1000, 0.999),
     "TR": (1000, 0.996),
-    "TT": (500, 0.998),
+    "TT": (500, 0.996),
     "RRR": (150, 0.98),
 }
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -20,9 +21,10 @@ from .solve import solve
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _console() -> Console:
+def _console(stderr: bool = False) -> Console:
     """Terminal output; wide enough for the tables when piped into a file or a test."""
-    return Console(width=None if sys.stdout.isatty() else 160)
+    stream = sys.stderr if stderr else sys.stdout
+    return Console(width=None if stream.isatty() else 160, stderr=stderr)
 
 
 class CliError(Exception):
@@ -134,8 +136,55 @@ def _right_table(title: str, header: list[str], rows: list[list[str]]) -> Table:
     return table
 
 
+def _print_json(results: list[dict]) -> int:
+    """One result as an object, several as a list; exit status 0."""
+    json.dump(results if len(results) > 1 else results[0], sys.stdout, indent=2)
+    sys.stdout.write("\n")
+    return 0
+
+
+def cmd_tradeoff(args: argparse.Namespace) -> int:
+    """Sweeps the knobs that trade speed for accuracy and writes tables and a Pareto plot."""
+    from rich.progress import Progress
+
+    from .tradeoff import plot_tradeoff, tradeoff_chain, tradeoff_markdown, tradeoff_rows
+
+    chains = _chains(args.chain)
+    results = []
+    with Progress(console=_console(stderr=True), transient=True) as bar:
+        task = bar.add_task("tradeoff", total=len(chains))
+        for chain in chains:
+            results.append(
+                tradeoff_chain(
+                    chain,
+                    tuples=args.tuples,
+                    repeats=min(args.repeats, 3),
+                    progress=lambda label: bar.update(task, description=label),
+                )
+            )
+            bar.advance(task)
+    if args.plot:
+        plot_tradeoff(results, args.plot)
+    if args.markdown:
+        plot = os.path.relpath(args.plot, Path(args.markdown).parent) if args.plot else None
+        Path(args.markdown).write_text(tradeoff_markdown(results, " ".join(sys.argv[1:]), plot))
+    if args.json:
+        return _print_json(results)
+    console = _console()
+    console.print(f"machine: {results[0]['machine']}")
+    for result in results:
+        title = f"{result['chain']}: speed against accuracy ({result['tuples']} tuples)"
+        console.print(_right_table(title, *tradeoff_rows(result)))
+    for written in (args.plot, args.markdown):
+        if written:
+            console.print(f"wrote {written}")
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Times the solver per phase on one thread."""
+    if args.tradeoff:
+        return cmd_tradeoff(args)
     from .bench import bench_chain
 
     results = []
@@ -145,16 +194,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 bench_chain(
                     chain,
                     precision,
-                    args.tuples,
+                    args.tuples or 4000,
                     args.repeats,
                     args.sympy_tuples,
                     sweep=args.settings and precision == "double",
                 )
             )
     if args.json:
-        json.dump(results if len(results) > 1 else results[0], sys.stdout, indent=2)
-        sys.stdout.write("\n")
-        return 0
+        return _print_json(results)
     from .bench import bench_rows, markdown_report, settings_rows
 
     console = _console()
@@ -202,7 +249,7 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="median µs per tuple by phase")
     b.add_argument("--chain", default=",".join(DEFAULT_CHAINS))
     b.add_argument("--precision", default="double")
-    b.add_argument("--tuples", type=int, default=4000)
+    b.add_argument("--tuples", type=int, help="planted tuples (single-vertex bench default: 4000)")
     b.add_argument("--repeats", type=int, default=7)
     b.add_argument("--sympy-tuples", type=int, default=3)
     b.add_argument("--json", action="store_true")
@@ -210,6 +257,12 @@ def parser() -> argparse.ArgumentParser:
         "--settings", action="store_true", help="also sweep solvers and partitions (double)"
     )
     b.add_argument("--markdown", help="also write the table to this markdown file")
+    b.add_argument(
+        "--tradeoff",
+        action="store_true",
+        help="sweep every knob that trades speed for accuracy (recall, precision, errors)",
+    )
+    b.add_argument("--plot", help="with --tradeoff: write the Pareto plot (PNG) here")
     b.set_defaults(func=cmd_bench)
 
     d = sub.add_parser("demo", help="solve the built-in example queries")

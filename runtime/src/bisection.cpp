@@ -107,8 +107,14 @@ bool near_singular_direction(const double j[2][2], double& nu, double& nv) {
 // higher degree and more closely spaced roots, so it gets a finer grid (the settings table of
 // docs/benchmarks.md shows recall against pieces). The scan evaluates pieces + 3 samples in batches
 // of 8 (double) or 16 (float) lanes: 69 and 133 pieces fill the batches that 64 and 128 pieces
-// leave nearly empty, a finer grid at no cost.
-int auto_pieces(int bezout_size) { return bezout_size <= 16 ? 69 : 133; }
+// leave nearly empty, a finer grid at no cost. A system with the square-root approximant is one
+// of several bins, each holding the paths of its own range of beta / mu, and 37 pieces (five
+// batches) find as many of them as 133: TR misses 10 against 9 of 3000 planted paths, TT 1
+// against 1 of 1500, at 0.6 of the time (docs/tradeoff.md has the sweep).
+int auto_pieces(int bezout_size, bool approximant) {
+  if (approximant) return 37;
+  return bezout_size <= 16 ? 69 : 133;
+}
 
 // Whether the corners of `from` lie on both sides of the plane of `to`.
 bool straddles(const Triangle& from, const Triangle& to) {
@@ -211,7 +217,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     const int n = std::max(ra.du, rb.du);
     if (n < 1) continue;
     s.result.stats.bezout_size = n;
-    const int m = options.pieces > 0 ? options.pieces : auto_pieces(n);
+    const int m = options.pieces > 0 ? options.pieces : auto_pieces(n, approximant);
     const Scalar lo = Scalar(-slack), hi = Scalar(1 + slack);
     std::vector<Scalar> roots;
     if (options.solver == Solver::kQz) qz_roots(ra, rb, n, lo, hi, roots);

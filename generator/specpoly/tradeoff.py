@@ -1,0 +1,344 @@
+"""`specpoly bench --tradeoff`: every knob that costs or buys accuracy, timed and scored.
+
+Each setting varies one knob from the defaults (solver, precision, partition, refinement and dent
+steps, truncation, Newton polish), on the same forward-traced tuples. A setting is scored by
+recall (planted paths found), precision (returned paths that pass the independent physics
+check) and the position error of the found planted paths. For single-vertex chains a subset
+also has its complete path set from exact SymPy resultants (``complete.py``), so recall there
+counts every path, not only the planted one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import runtime
+from .bench import QZ_TUPLES, _planted, machine
+from .chain import Chain
+from .complete import complete_paths, matches
+from .forward import PlantedCase, as_batch
+from .physics import check_case
+
+# Planted tuples per chain: enough to resolve recall to a few tenths of a percent in a few
+# minutes for the whole sweep.
+TRADEOFF_TUPLES = {"R": 2000, "T": 2000, "RR": 1000, "RT": 300, "TR": 150, "TT": 100}
+TRADEOFF_DEFAULT_TUPLES = 40
+# Tuples whose complete path sets come from exact SymPy resultants (single-vertex chains).
+COMPLETE_TUPLES = 12
+
+# Matching and physics tolerances per precision, as the benchmark and the tests use them.
+MATCH = {"double": 1e-6, "float": 1e-3}
+PHYSICS = {"double": (1e-5, 1e-7, 1e-6), "float": (5e-3, 1e-4, 1e-3)}
+
+
+@dataclass
+class Setting:
+    """One point of the sweep: a knob's value, the rest at the defaults."""
+
+    knob: str
+    value: str
+    precision: str = "double"
+    options: dict[str, Any] = field(default_factory=dict)
+
+    def label(self) -> str:
+        """Short name for tables and plots."""
+        name = self.knob if self.knob == "default" else f"{self.knob}={self.value}"
+        return name + ("" if self.precision == "double" else " (float)")
+
+
+def settings_for(chain: Chain, defaults: dict[str, Any]) -> list[Setting]:
+    """The star of settings around the defaults for one chain."""
+    out = [Setting("default", "-"), Setting("default", "-", "float")]
+    if len(chain) == 1:
+        # The runtime's default polish is 2 steps in double and 4 in float (newton_steps < 0).
+        for steps in (0, 1, 4):
+            out.append(Setting("newton steps", str(steps), options={"newton_steps": steps}))
+        out.append(Setting("newton steps", "1", "float", {"newton_steps": 1}))
+        out.append(Setting("newton steps", "8", "float", {"newton_steps": 8}))
+        for pieces in (16, 32, 64, 128):
+            out.append(
+                Setting("solver", f"bisection m={pieces}", options=_bisection(pieces=pieces))
+            )
+        for iterations in (1, 8):
+            out.append(
+                Setting(
+                    "solver",
+                    f"bisection m=64 I={iterations}",
+                    options=_bisection(pieces=64, iterations=iterations),
+                )
+            )
+        out.append(Setting("solver", "qz", options={"solver": "qz"}))
+        return out
+    for pieces in (16, 32, 64, 256):
+        out.append(Setting("pieces", str(pieces), options={"pieces": pieces}))
+    out.append(Setting("pieces", "32", "float", {"pieces": 32}))
+    for iterations in (1, 2, 6):
+        if iterations != defaults["iterations"]:
+            out.append(Setting("iterations", str(iterations), options={"iterations": iterations}))
+    for dents in (0, 2, 8):
+        if dents != defaults["dent_steps"]:
+            out.append(Setting("dent steps", str(dents), options={"dent_steps": dents}))
+    for truncation in (1e-6, 1e-12, 0.0):
+        out.append(Setting("truncation", f"{truncation:g}", options={"truncation": truncation}))
+    out.append(Setting("newton steps", "24", options={"newton_steps": 24}))
+    if str(chain) in QZ_TUPLES:
+        out.append(Setting("solver", "qz", options={"solver": "qz"}))
+    return out
+
+
+def _bisection(**options: Any) -> dict[str, Any]:
+    return {"solver": "bisection", **options}
+
+
+def score_answers(
+    cases: list[PlantedCase], answers: list[dict], precision: str
+) -> dict[str, float | int]:
+    """Recall, precision and position errors of one setting's answers.
+
+    Returns:
+        recall (planted paths found), precision (returned paths passing the physics check, 1.0
+        when nothing was returned), returned, invalid, and the max and median over found planted
+        paths of the largest vertex distance to the planted one.
+    """
+    law, plane, inside = PHYSICS[precision]
+    found = returned = invalid = 0
+    errors: list[float] = []
+    for case, answer in zip(cases, answers):
+        best = np.inf
+        for path in answer["paths"]:
+            positions = [np.array(v["position"]) for v in path["vertices"]]
+            ok, _ = check_case(case, positions, law, plane, inside)
+            returned += 1
+            invalid += not ok
+            best = min(best, max(np.linalg.norm(p - q) for p, q in zip(positions, case.positions)))
+        if best < MATCH[precision]:
+            found += 1
+            errors.append(float(best))
+    return {
+        "recall": found / len(cases),
+        "precision": 1.0 - invalid / returned if returned else 1.0,
+        "returned": returned,
+        "invalid_paths": invalid,
+        "max_error": max(errors) if errors else None,
+        "median_error": float(np.median(errors)) if errors else None,
+    }
+
+
+def measure(
+    chain: Chain,
+    cases: list[PlantedCase],
+    setting: Setting,
+    repeats: int,
+    complete: list[list[np.ndarray]] | None = None,
+) -> dict[str, Any]:
+    """Times and scores one setting on the planted cases (QZ on the first few only)."""
+    rt = runtime.load()
+    if setting.options.get("solver") == "qz":
+        cases = cases[: QZ_TUPLES[str(chain)]]
+    batch = as_batch(cases)
+    options = {**setting.options, "precision": setting.precision}
+    timed = rt.bench(str(chain), *batch, repeats=repeats, **options)
+    answers = rt.solve_batch(str(chain), *batch, **options)
+    row: dict[str, Any] = {
+        "knob": setting.knob,
+        "value": setting.value,
+        # "precision" is the accuracy figure below (the issue's name); float or double is "scalar".
+        "scalar": setting.precision,
+        "label": setting.label(),
+        "tuples": len(cases),
+        "us_per_tuple": timed["us_per_tuple"],
+        **score_answers(cases, answers, setting.precision),
+    }
+    if complete is not None:
+        subset = cases[: len(complete)]
+        sub_answers = rt.solve_batch(str(chain), *as_batch(subset), **options)
+        wanted = sum(len(paths) for paths in complete)
+        hits = 0
+        for paths, answer in zip(complete, sub_answers):
+            got = [[np.array(v["position"]) for v in p["vertices"]] for p in answer["paths"]]
+            hits += sum(any(matches(g, e, MATCH[setting.precision]) for g in got) for e in paths)
+        row["complete_recall"] = hits / wanted if wanted else 1.0
+        row["complete_paths"] = wanted
+    return row
+
+
+def pareto(rows: list[dict[str, Any]]) -> list[int]:
+    """Indices of the rows that no other row beats, sorted by time.
+
+    A row is beaten by one at least as fast, as complete (recall) and as precise, and better in
+    one of the three.
+    """
+    front = []
+    for i, r in enumerate(rows):
+        dominated = False
+        for j, s in enumerate(rows):
+            if i == j:
+                continue
+            no_worse = (
+                s["us_per_tuple"] <= r["us_per_tuple"]
+                and s["recall"] >= r["recall"]
+                and s["precision"] >= r["precision"]
+            )
+            better = (
+                s["us_per_tuple"] < r["us_per_tuple"]
+                or s["recall"] > r["recall"]
+                or s["precision"] > r["precision"]
+            )
+            if no_worse and better:
+                dominated = True
+                break
+        if not dominated:
+            front.append(i)
+    return sorted(front, key=lambda i: rows[i]["us_per_tuple"])
+
+
+def tradeoff_chain(
+    chain: Chain,
+    tuples: int | None = None,
+    repeats: int = 3,
+    seed: int = 3,
+    complete_tuples: int = COMPLETE_TUPLES,
+    progress: Any = None,
+) -> dict[str, Any]:
+    """The whole sweep for one chain.
+
+    Args:
+        chain: The chain.
+        tuples: Planted tuples (default: TRADEOFF_TUPLES for the chain).
+        repeats: Timed repeats per setting (the median is reported).
+        seed: Seed of the planted geometry.
+        complete_tuples: Tuples with exact complete path sets (single-vertex chains only).
+        progress: Called with a label before each setting, for a progress bar.
+
+    Returns:
+        chain, machine, tuples, settings (rows as in :func:`measure`) and the Pareto frontier
+        (indices into settings).
+    """
+    rt = runtime.load()
+    defaults = rt.default_options()
+    count = tuples or TRADEOFF_TUPLES.get(str(chain), TRADEOFF_DEFAULT_TUPLES)
+    cases = _planted(chain, count, seed)
+    complete = None
+    if len(chain) == 1 and complete_tuples:
+        if progress:
+            progress(f"{chain}: exact complete path sets")
+        complete = [complete_paths(case) for case in cases[:complete_tuples]]
+    rows = []
+    for setting in settings_for(chain, defaults):
+        if progress:
+            progress(f"{chain}: {setting.label()}")
+        rows.append(measure(chain, cases, setting, repeats, complete))
+    return {
+        "chain": str(chain),
+        "machine": machine(),
+        "tuples": count,
+        "settings": rows,
+        "frontier": pareto(rows),
+    }
+
+
+def tradeoff_rows(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """One chain's sweep as header and string rows; frontier rows are starred."""
+    complete = any("complete_recall" in r for r in result["settings"])
+    header = ["setting", "tuples", "µs", "recall", "precision", "max error", "median error"]
+    if complete:
+        header.append("complete recall")
+    header.append("frontier")
+    rows = []
+    for i, r in enumerate(result["settings"]):
+        row = [
+            r["label"],
+            str(r["tuples"]),
+            f"{r['us_per_tuple']:.3f}",
+            f"{r['recall']:.4f}",
+            f"{r['precision']:.4f}",
+            f"{r['max_error']:.1e}" if r["max_error"] is not None else "-",
+            f"{r['median_error']:.1e}" if r["median_error"] is not None else "-",
+        ]
+        if complete:
+            row.append(f"{r['complete_recall']:.4f} of {r['complete_paths']}")
+        row.append("*" if i in result["frontier"] else "")
+        rows.append(row)
+    return header, rows
+
+
+def tradeoff_markdown(results: list[dict[str, Any]], command: str, plot: str | None) -> str:
+    """docs/tradeoff.md: the sweep tables exactly as the command printed them."""
+    lines = [
+        "# Speed against accuracy",
+        "",
+        f"Written by `specpoly {command}` (run by `make tradeoff`); do not edit by hand.",
+        "",
+        f"Machine: {results[0]['machine']}. One thread. Each setting changes one knob from the "
+        "defaults; `µs` is the median over the repeats, `recall` the fraction of forward-traced "
+        "planted paths found, `precision` the fraction of returned paths that pass the "
+        "independent physics check, and the errors are the largest vertex distance of each "
+        "found planted path to the planted one. `complete recall` counts every path of the "
+        "exact SymPy path set on a subset. `*` marks the Pareto frontier (time against recall "
+        "and precision).",
+        "",
+    ]
+    if plot:
+        lines += [f"![time against recall]({plot})", ""]
+    for result in results:
+        header, rows = tradeoff_rows(result)
+        lines += [f"## {result['chain']} ({result['tuples']} planted tuples)", ""]
+        lines += ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
+        lines += ["| " + " | ".join(row) + " |" for row in rows]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def plot_tradeoff(results: list[dict[str, Any]], path: str) -> None:
+    """A Pareto plot per chain: µs per tuple (log) against recall, frontier joined."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    columns = min(2, len(results))
+    rows_count = (len(results) + columns - 1) // columns
+    fig, axes = plt.subplots(
+        rows_count, columns, figsize=(6.4 * columns, 4.4 * rows_count), squeeze=False
+    )
+    for ax, result in zip(axes.flat, results):
+        settings = result["settings"]
+        ax.set_xscale("log")
+        for precision, marker in (("double", "o"), ("float", "s")):
+            points = [r for r in settings if r["scalar"] == precision]
+            ax.plot(
+                [r["us_per_tuple"] for r in points],
+                [r["recall"] for r in points],
+                linestyle="none",
+                marker=marker,
+                label=precision,
+                alpha=0.75,
+            )
+        front = [settings[i] for i in result["frontier"]]
+        ax.plot(
+            [r["us_per_tuple"] for r in front],
+            [r["recall"] for r in front],
+            color="black",
+            linewidth=1,
+            label="frontier",
+        )
+        for r in front + [s for s in settings if s["knob"] == "default"]:
+            ax.annotate(r["label"], (r["us_per_tuple"], r["recall"]), fontsize=7)
+        times = [r["us_per_tuple"] for r in settings]
+        recalls = [r["recall"] for r in settings]
+        ax.set_xlim(min(times) / 1.5, max(times) * 1.5)
+        low = min(recalls)
+        ax.set_ylim(low - 0.1 * (1 - low) - 0.001, 1 + 0.05 * (1 - low) + 0.001)
+        ax.set_xlabel("µs per tuple (one thread)")
+        ax.set_ylabel("recall")
+        ax.set_title(f"{result['chain']}: {result['tuples']} planted tuples")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    for ax in list(axes.flat)[len(results) :]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
