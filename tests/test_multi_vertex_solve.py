@@ -15,7 +15,7 @@ from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
 # chain: (cases, minimum recall) at the default settings (pieces picked by the solver, 3 refinement
-# steps, 4 dent steps). RR and RT are held to the target recall, 99.9% (measured on this seed: 1.0
+# steps, 3 dent steps). RR and RT are held to the target recall, 99.9% (measured on this seed: 1.0
 # of 2000 and of 1000). Measured for the others: TR 0.997 (1000), TT 0.998 (500; 1.0 at 133
 # pieces, the same 1 miss in 1500 over three seeds at either), RRR 0.987 (150);
 # their bounds sit a case under the measurement, since lane-parallel arithmetic may round

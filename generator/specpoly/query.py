@@ -37,7 +37,7 @@ FIELDS = {
 # The runtime's Options defaults (runtime/include/specpoly/query.hpp); a test checks they agree.
 DEFAULT_PIECES = 0  # 0: the solver picks (69 up to 16x16, else 133; 37 with the approximant)
 DEFAULT_ITERATIONS = 3
-DEFAULT_DENT_STEPS = 4
+DEFAULT_DENT_STEPS = 3
 DEFAULT_TRUNCATION = 1e-9
 
 

@@ -78,7 +78,7 @@ def settings_for(chain: Chain, defaults: dict[str, Any]) -> list[Setting]:
     for iterations in (1, 2, 6):
         if iterations != defaults["iterations"]:
             out.append(Setting("iterations", str(iterations), options={"iterations": iterations}))
-    for dents in (0, 2, 8):
+    for dents in (0, 2, 4, 8):
         if dents != defaults["dent_steps"]:
             out.append(Setting("dent steps", str(dents), options={"dent_steps": dents}))
     for truncation in (1e-6, 1e-12, 0.0):

@@ -104,11 +104,14 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       if (uniform) {
         std::swap(row[k], row[p[0]]);
       } else {
-        for (int i = k + 1; i < n; ++i) {
+        // Only the rows some lane picked take part: at most one per lane, found from the lanes'
+        // pivot indices rather than by testing every row below k against every lane.
+        for (int l = 0; l < kWidth; ++l) {
+          const int i = int(p[l]);
+          bool first = i != k;
+          for (int q = 0; q < l && first; ++q) first = int(p[q]) != i;
+          if (!first) continue;
           const I hit = p == Int(i);
-          bool any = false;
-          for (int l = 0; l < kWidth; ++l) any |= hit[l] != 0;
-          if (!any) continue;
           V* top = row[k];
           V* other = row[i];
           for (int j = k; j < n; ++j) {

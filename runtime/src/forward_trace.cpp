@@ -85,11 +85,17 @@ bool chain_jacobian(const Query& q, double u, double v, double r[2], double j[2]
 }
 
 bool polish_chain(const Query& q, double& u, double& v, int steps) {
+  // Forward differences: two traces per Jacobian instead of four. Their O(h) error only slows
+  // Newton to a linear rate of about h, which still reaches the rounding level from the seeds'
+  // 1e-8 in one step or two.
+  const double h = 1e-8;
   for (int step = 0; step < steps; ++step) {
-    double r[2], j[2][2];
+    double r[2], j[2][2], a[2], b[2];
     if (!mismatch(q, u, v, r)) return false;
     if (std::abs(r[0]) + std::abs(r[1]) < 1e-15) return true;
-    if (!chain_jacobian(q, u, v, r, j)) return false;
+    if (!mismatch(q, u + h, v, a) || !mismatch(q, u, v + h, b)) return false;
+    j[0][0] = (a[0] - r[0]) / h, j[1][0] = (a[1] - r[1]) / h;
+    j[0][1] = (b[0] - r[0]) / h, j[1][1] = (b[1] - r[1]) / h;
     const double det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
     if (!(std::abs(det) > 0)) return true;
     const double du = (r[0] * j[1][1] - j[0][1] * r[1]) / det;

@@ -33,7 +33,7 @@ struct Options {
   Solver solver = Solver::kAuto;
   int pieces = 0;      // bisection: uniform pieces of [0, 1]; 0: 69 up to 16x16 Bézout, else 133
   int iterations = 3;  // bisection: refinement steps per root bracket (each ~1000x narrower)
-  int dent_steps = 4;  // bisection: steps searching a dip of |det| for a close pair of roots
+  int dent_steps = 3;  // bisection: steps searching a dip of |det| for a close pair of roots
   double truncation = 1e-9;  // bisection: drop terms below this times the largest coefficient
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
