@@ -158,7 +158,7 @@ def cmd_tradeoff(args: argparse.Namespace) -> int:
                 tradeoff_chain(
                     chain,
                     tuples=args.tuples,
-                    repeats=min(args.repeats, 3),
+                    repeats=min(args.repeats, 5),
                     progress=lambda label: bar.update(task, description=label),
                 )
             )

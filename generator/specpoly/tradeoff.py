@@ -24,7 +24,7 @@ from .physics import check_case
 
 # Planted tuples per chain: enough to resolve recall to a few tenths of a percent in a few
 # minutes for the whole sweep.
-TRADEOFF_TUPLES = {"R": 2000, "T": 2000, "RR": 1000, "RT": 300, "TR": 150, "TT": 100}
+TRADEOFF_TUPLES = {"R": 2000, "T": 2000, "RR": 2000, "RT": 300, "TR": 300, "TT": 300}
 TRADEOFF_DEFAULT_TUPLES = 40
 # Tuples whose complete path sets come from exact SymPy resultants (single-vertex chains).
 COMPLETE_TUPLES = 12
