@@ -8,7 +8,7 @@ JOBS ?= $(shell nproc)
 STAMP := $(VENV)/.requirements.stamp
 CHAINS ?= R,T,RR,RT,TR,TT,RRR
 
-.PHONY: all bootstrap generate build test test-cpp test-py demo bench tradeoff lint format clean
+.PHONY: all bootstrap generate build test test-cpp test-py demo bench tradeoff stability lint format clean
 
 all: build
 
@@ -39,6 +39,9 @@ bench: build
 
 tradeoff: build
 	$(SPECPOLY) bench --tradeoff --chain R,T,RR,TT --plot docs/tradeoff.png --markdown docs/tradeoff.md
+
+stability: build
+	$(SPECPOLY) bench --stability --markdown docs/stability.md
 
 lint: bootstrap
 	$(VENV)/bin/ruff check generator tests

@@ -181,10 +181,42 @@ def cmd_tradeoff(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_stability(args: argparse.Namespace) -> int:
+    """Scores the default solver on every class of the stability suite."""
+    from rich.progress import Progress
+
+    from .stability import CLASSES, overall_recall, run_suite, stability_markdown, stability_rows
+
+    total = sum(2 * len(chains) for chains, _ in CLASSES.values())
+    with Progress(console=_console(stderr=True), transient=True) as bar:
+        task = bar.add_task("stability", total=total)
+
+        def step(label: str) -> None:
+            bar.update(task, description=label)
+            bar.advance(task)
+
+        rows = run_suite(args.tuples or 100, progress=step)
+    if args.markdown:
+        Path(args.markdown).write_text(stability_markdown(rows, " ".join(sys.argv[1:])))
+    if args.json:
+        return _print_json(rows)
+    console = _console()
+    console.print(_right_table("stability suite, default settings", *stability_rows(rows)))
+    console.print(
+        f"overall recall: double {overall_recall(rows, 'double'):.4f}, "
+        f"float {overall_recall(rows, 'float'):.4f}"
+    )
+    if args.markdown:
+        console.print(f"wrote {args.markdown}")
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Times the solver per phase on one thread."""
     if args.tradeoff:
         return cmd_tradeoff(args)
+    if args.stability:
+        return cmd_stability(args)
     from .bench import bench_chain
 
     results = []
@@ -263,6 +295,11 @@ def parser() -> argparse.ArgumentParser:
         help="sweep every knob that trades speed for accuracy (recall, precision, errors)",
     )
     b.add_argument("--plot", help="with --tradeoff: write the Pareto plot (PNG) here")
+    b.add_argument(
+        "--stability",
+        action="store_true",
+        help="score the default solver on the extreme-geometry classes (--tuples per class)",
+    )
     b.set_defaults(func=cmd_bench)
 
     d = sub.add_parser("demo", help="solve the built-in example queries")

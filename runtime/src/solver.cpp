@@ -50,6 +50,16 @@ Scalar max_abs(const Scalar* c, int n) {
   return m;
 }
 
+// Whether a triangle's vertex normals point the same way to rounding (flat shading).
+bool parallel_normals(const Triangle& t) {
+  for (int i = 0; i < 3; ++i) {
+    const Vec3<double>& a = t.n[size_t(i)];
+    const Vec3<double>& b = t.n[size_t((i + 1) % 3)];
+    if (!(dot(a, b) > 0) || length(cross(a, b)) > 1e-12 * length(a) * length(b)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 template <typename Scalar>
@@ -110,7 +120,16 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
     for (const auto& p : t.p) put((p - s.center) * inv);
     double nmax = 0;
     for (const auto& n : t.n) nmax = std::max(nmax, length(n));
-    for (const auto& n : t.n) put(n * (1.0 / nmax));
+    // Parallel vertex normals of different lengths interpolate to one direction scaled by a
+    // linear factor that then divides both constraints, and det R(v) vanishes for every v (the
+    // stability suite's flat class lost half its paths). The shading direction is the same with
+    // equal normals, which is what the kernels get; validation keeps the query's own.
+    if (parallel_normals(t)) {
+      const Vec3<double> common = normalize(t.n[0] + t.n[1] + t.n[2]);
+      for (int c = 0; c < 3; ++c) put(common);
+    } else {
+      for (const auto& n : t.n) put(n * (1.0 / nmax));
+    }
     // Light that arrives from behind sees the reciprocal ratio of indices.
     const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
     // Light arrives from the start at the first vertex and from the previous triangle after.
@@ -242,18 +261,26 @@ void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
   s.result.stats.det_degree = degree;
 }
 
+// Newton steps for a candidate that the default polish left unconverged.
+constexpr int kMorePolishSteps = 24;
+
 template <typename Scalar>
 void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<Scalar>& fa,
-                                   const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v) const {
+                                   const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v,
+                                   std::vector<std::pair<Scalar, Scalar>>* siblings) const {
   using std::abs;
-  Scalar f[2], size[2];
-  newton_polish(fa, fb, newton_steps_, u, v, f, size);
+  Scalar f[2], size[2], g[4];
+  newton_polish(fa, fb, siblings ? newton_steps_ : std::max(newton_steps_, 8), u, v, f, size, g);
   // Both constraints must (nearly) vanish; validation then judges the physics.
   const Scalar tolerance = Scalar(candidate_tolerance<Scalar>());
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
-  if (!(abs(f[0]) <= tolerance * (size[0] + noise)) ||
-      !(abs(f[1]) <= tolerance * (size[1] + noise)))
-    return;
+  auto converged = [&] {
+    return abs(f[0]) <= tolerance * (size[0] + noise) && abs(f[1]) <= tolerance * (size[1] + noise);
+  };
+  // At a near-double root Newton only halves the error per step: the few default steps leave
+  // the candidate short, so it gets more (newton_polish stops a seed that stops converging).
+  if (!converged()) newton_polish(fa, fb, kMorePolishSteps, u, v, f, size, g);
+  if (!converged()) return;
   ++s.result.stats.candidates;
   const double ud = double(u), vd = double(v);
   if (!std::isfinite(ud) || !std::isfinite(vd) || !inside_triangle(ud, vd, inside_tolerance_)) {
@@ -269,6 +296,12 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
     return;
   }
   add_path(s.result.paths, Path{{{x, ud, vd}}, verdict.residual}, same_path_distance<Scalar>());
+  // Two paths about to merge (near a caustic) give det R(v) a close pair of roots that rounding
+  // can take off the real axis, one or both: the neighbour is sought along the tangent of a = 0.
+  const Scalar na = std::hypot(g[0], g[1]), nb = std::hypot(g[2], g[3]);
+  if (siblings && na > 0 && nb > 0 && abs(g[0] * g[3] - g[1] * g[2]) < Scalar(0.005) * na * nb)
+    for (const double t : {-0.02, -0.003, -0.0005, 0.0005, 0.003, 0.02})
+      siblings->emplace_back(u - Scalar(t) * g[1] / na, v + Scalar(t) * g[0] / na);
 }
 
 template <typename Scalar>
@@ -279,6 +312,8 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   const int da = fa.degree_u(), db = fb.degree_u();
   const Scalar slack = Scalar(inside_tolerance_);
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+  thread_local std::vector<std::pair<Scalar, Scalar>> siblings;
+  siblings.clear();
   for (int r = 0; r < s.v_count; ++r) {
     const Scalar v = s.v_roots[r];
     // u comes from the polynomial of lower u-degree; the other one must (nearly) vanish there.
@@ -299,8 +334,9 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
     // u-degrees within kExpandSize, and the root finder's scratch is sized by its bound.
     const int n =
         find_roots<Capacity::kExpandSize>(first, d_first, -slack, Scalar(1) - v + slack, us);
-    for (int i = 0; i < n; ++i) add_candidate(s, fa, fb, us[i], v);
+    for (int i = 0; i < n; ++i) add_candidate(s, fa, fb, us[i], v, &siblings);
   }
+  for (const auto& [u, v] : siblings) add_candidate(s, fa, fb, u, v, nullptr);
 }
 
 template <typename Scalar>

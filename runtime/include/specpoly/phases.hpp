@@ -2,6 +2,7 @@
 // pack -> coefficients -> Bézout -> determinant -> roots -> validation.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "specpoly/bivariate.hpp"
@@ -45,8 +46,11 @@ class Phases {
   int newton_steps() const { return newton_steps_; }
 
  private:
+  // Polishes (u, v) on (a, b) and validates it; a valid path whose curves a = 0 and b = 0 cross
+  // at a grazing angle appends seeds for its close neighbour to siblings (when given).
   void add_candidate(TupleState<Scalar>& s, const ExpandBivariate<Scalar>& fa,
-                     const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v) const;
+                     const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v,
+                     std::vector<std::pair<Scalar, Scalar>>* siblings) const;
   const Query& query_;
   const ChainKernels<Scalar>* kernels_;
   int newton_steps_;
