@@ -80,4 +80,10 @@ def test_tradeoff_command_writes_json_and_plot(tmp_path):
         assert default["recall"] == 1.0 and default["precision"] == 1.0
         assert result["frontier"], "the frontier is never empty"
     assert "complete_recall" in results[0]["settings"][0]
+    # RR's complete path sets come from the most accurate settings, which must contain every
+    # planted path and return nothing unphysical.
+    reference = results[1]["reference"]
+    assert reference["planted_recall"] == 1.0 and reference["invalid_paths"] == 0
+    assert reference["paths"] >= reference["tuples"]
+    assert "complete_recall" in results[1]["settings"][0]
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -175,6 +175,12 @@ def cmd_tradeoff(args: argparse.Namespace) -> int:
     for result in results:
         title = f"{result['chain']}: speed against accuracy ({result['tuples']} tuples)"
         console.print(_right_table(title, *tradeoff_rows(result)))
+        if "reference" in result:
+            ref = result["reference"]
+            console.print(
+                f"reference ({ref['options']}): {ref['paths']} paths on {ref['tuples']} tuples, "
+                f"planted recall {ref['planted_recall']:.4f}, {ref['invalid_paths']} invalid"
+            )
     for written in (args.plot, args.markdown):
         if written:
             console.print(f"wrote {written}")

@@ -29,6 +29,12 @@ TRADEOFF_DEFAULT_TUPLES = 40
 # Tuples whose complete path sets come from exact SymPy resultants (single-vertex chains).
 COMPLETE_TUPLES = 12
 
+# The most accurate (and slowest) bisection settings: their path sets are the reference of the
+# multi-vertex chains, cross-checked against forward tracing and the physics check.
+REFERENCE_OPTIONS = {"pieces": 512, "iterations": 8, "dent_steps": 8, "truncation": 0.0}
+REFERENCE_TUPLES = 100
+
+
 # Matching and physics tolerances per precision, as the benchmark and the tests use them.
 MATCH = {"double": 1e-6, "float": 1e-3}
 PHYSICS = {"double": (1e-5, 1e-7, 1e-6), "float": (5e-3, 1e-4, 1e-3)}
@@ -153,11 +159,11 @@ def measure(
         **score_answers(cases, answers, setting.precision),
     }
     if complete is not None:
-        subset = cases[: len(complete)]
-        sub_answers = rt.solve_batch(str(chain), *as_batch(subset), **options)
-        wanted = sum(len(paths) for paths in complete)
+        # The answers above cover the first tuples too (QZ runs on fewer than complete has).
+        pairs = list(zip(complete, answers))
+        wanted = sum(len(paths) for paths, _ in pairs)
         hits = 0
-        for paths, answer in zip(complete, sub_answers):
+        for paths, answer in pairs:
             got = [[np.array(v["position"]) for v in p["vertices"]] for p in answer["paths"]]
             hits += sum(any(matches(g, e, MATCH[setting.precision]) for g in got) for e in paths)
         row["complete_recall"] = hits / wanted if wanted else 1.0
@@ -202,6 +208,7 @@ def tradeoff_chain(
     seed: int = 3,
     complete_tuples: int = COMPLETE_TUPLES,
     progress: Any = None,
+    reference_tuples: int = REFERENCE_TUPLES,
 ) -> dict[str, Any]:
     """The whole sweep for one chain.
 
@@ -212,32 +219,67 @@ def tradeoff_chain(
         seed: Seed of the planted geometry.
         complete_tuples: Tuples with exact complete path sets (single-vertex chains only).
         progress: Called with a label before each setting, for a progress bar.
+        reference_tuples: Tuples with reference path sets from REFERENCE_OPTIONS (multi-vertex
+            chains); each setting's "complete recall" there counts the reference paths it finds.
 
     Returns:
-        chain, machine, tuples, settings (rows as in :func:`measure`) and the Pareto frontier
-        (indices into settings).
+        chain, machine, tuples, settings (rows as in :func:`measure`), the Pareto frontier
+        (indices into settings) and, for multi-vertex chains, the reference's cross-check.
     """
     rt = runtime.load()
     defaults = rt.default_options()
     count = tuples or TRADEOFF_TUPLES.get(str(chain), TRADEOFF_DEFAULT_TUPLES)
     cases = _planted(chain, count, seed)
     complete = None
+    reference: dict[str, Any] | None = None
     if len(chain) == 1 and complete_tuples:
         if progress:
             progress(f"{chain}: exact complete path sets")
         complete = [complete_paths(case) for case in cases[:complete_tuples]]
+    elif len(chain) > 1 and reference_tuples:
+        if progress:
+            progress(f"{chain}: highest-accuracy reference")
+        complete, reference = _reference_paths(chain, cases[:reference_tuples])
     rows = []
     for setting in settings_for(chain, defaults):
         if progress:
             progress(f"{chain}: {setting.label()}")
         rows.append(measure(chain, cases, setting, repeats, complete))
-    return {
+    out = {
         "chain": str(chain),
         "machine": machine(),
         "tuples": count,
         "settings": rows,
         "frontier": pareto(rows),
     }
+    if reference is not None:
+        out["reference"] = reference
+    return out
+
+
+def _reference_paths(
+    chain: Chain, cases: list[PlantedCase]
+) -> tuple[list[list[list[np.ndarray]]], dict[str, Any]]:
+    """Path sets of the reference settings, and how they check out.
+
+    The check is the share of planted paths they contain and how many of their paths fail the
+    physics check (1 and 0 when the reference is sound).
+    """
+    rt = runtime.load()
+    answers = rt.solve_batch(str(chain), *as_batch(cases), **REFERENCE_OPTIONS)
+    score = score_answers(cases, answers, "double")
+    paths = [
+        [[np.array(v["position"]) for v in p["vertices"]] for p in answer["paths"]]
+        for answer in answers
+    ]
+    check = {
+        "options": REFERENCE_OPTIONS,
+        "tuples": len(cases),
+        "paths": sum(len(p) for p in paths),
+        "planted_recall": score["recall"],
+        "invalid_paths": score["invalid_paths"],
+    }
+    return paths, check
 
 
 def tradeoff_rows(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
@@ -286,6 +328,15 @@ def tradeoff_markdown(results: list[dict[str, Any]], command: str, plot: str | N
     for result in results:
         header, rows = tradeoff_rows(result)
         lines += [f"## {result['chain']} ({result['tuples']} planted tuples)", ""]
+        if "reference" in result:
+            ref = result["reference"]
+            lines += [
+                f"Complete recall counts the {ref['paths']} paths that the reference settings "
+                f"({', '.join(f'{k} {v:g}' for k, v in ref['options'].items())}) find on the "
+                f"first {ref['tuples']} tuples; they contain {ref['planted_recall']:.4f} of the "
+                f"planted paths, and {ref['invalid_paths']} of them fail the physics check.",
+                "",
+            ]
         lines += ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
         lines += ["| " + " | ".join(row) + " |" for row in rows]
         lines.append("")
