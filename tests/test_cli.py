@@ -130,6 +130,7 @@ BAD = {
         "query.dent_steps: expected an integer",
     ),
     "truncation": (_bad(truncation=2.0), None, "query.truncation: expected a value in [0, 1)"),
+    "sqrt bins": (_bad(sqrt_bins=7), None, "query.sqrt_bins: expected one of (3, 6, 12)"),
     "expand on RR": (
         _bad(chain="RR", triangles=_tri() * 2, eta=[1.0, 1.0], solver="expand"),
         None,

@@ -104,3 +104,25 @@ def test_query_defaults_are_the_runtime_defaults(rt):
     assert defaults["iterations"] == query.DEFAULT_ITERATIONS
     assert defaults["dent_steps"] == query.DEFAULT_DENT_STEPS
     assert defaults["truncation"] == query.DEFAULT_TRUNCATION
+
+
+def test_sqrt_table_option_changes_the_systems_and_is_checked(rt):
+    from specpoly.sqrt_approximant import runtime_table
+
+    rng = np.random.default_rng(17)
+    cases = [plant_chain(rng, "TR") for _ in range(40)]
+    batch = as_batch(cases)
+    six = rt.solve_batch("TR", *batch)
+    twelve = rt.solve_batch("TR", *batch, sqrt_table=runtime_table(12))
+    # More bins, more systems per tuple (fewer are pruned than added); every path still planted.
+    assert sum(a["stats"]["systems"] for a in twelve) > sum(a["stats"]["systems"] for a in six)
+    for case, answer in zip(cases, twelve):
+        assert any(
+            all(
+                np.linalg.norm(np.array(v["position"]) - q) < 1e-6
+                for v, q in zip(p["vertices"], case.positions)
+            )
+            for p in answer["paths"]
+        )
+    with pytest.raises(ValueError, match="sqrt_table: the last bin must end at 1"):
+        rt.solve_batch("TR", *batch, sqrt_table=[[0.0, 0.5, 0.1, 1.0, 1.0, 1.0]])

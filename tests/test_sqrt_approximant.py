@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from specpoly.sqrt_approximant import BINS, approximate, max_error
+from specpoly.sqrt_approximant import BINS, approximate, max_error, table, table_max_error
 
 
 def test_bins_tile_the_unit_interval():
@@ -34,3 +34,26 @@ def test_continuous_across_edges(edge):
     value = [(c0 + c1 * edge) / (d0 + d1 * edge) for _, _, c0, c1, d0, d1 in (below, above)]
     assert abs(value[0] - value[1]) < 1e-3
     assert abs(value[0] - math.sqrt(edge)) < 3e-3
+
+
+@pytest.mark.parametrize("bins", [3, 12])
+def test_fitted_tables_cover_the_unit_interval_and_fit(bins):
+    rows = table(bins)
+    assert len(rows) == bins and rows[0][0] == 0.0 and rows[-1][1] == 1.0
+    assert all(a[1] == b[0] for a, b in zip(rows, rows[1:]))
+    errors = table_max_error(rows)
+    # Away from x = 0, where sqrt's slope is infinite, each bin fits far better than the
+    # supplement's 1e-3 with twelve bins, and within 1e-2 with three.
+    assert max(errors[1:]) < (2e-4 if bins == 12 else 1e-2)
+    for lo, hi, c0, c1, d0, d1 in rows:
+        for x in (lo, hi):
+            assert abs((c0 + c1 * x) / (d0 + d1 * x) - math.sqrt(x)) <= max(errors) + 1e-15
+
+
+def test_twelve_bins_fit_better_than_six():
+    assert max(table_max_error(table(12))[1:]) < min(table_max_error(BINS)[1:])
+
+
+def test_unknown_bin_count_is_refused():
+    with pytest.raises(ValueError, match="sqrt_bins"):
+        table(7)

@@ -32,6 +32,7 @@ FIELDS = {
     "iterations",
     "dent_steps",
     "truncation",
+    "sqrt_bins",
 }
 
 # The runtime's Options defaults (runtime/include/specpoly/query.hpp); a test checks they agree.
@@ -39,6 +40,11 @@ DEFAULT_PIECES = 0  # 0: the solver picks (69 up to 16x16, else 133; 37 with the
 DEFAULT_ITERATIONS = 3
 DEFAULT_DENT_STEPS = 3
 DEFAULT_TRUNCATION = 1e-9
+# Bins of the square-root approximant (sqrt_approximant.table): the supplement's six by default.
+DEFAULT_SQRT_BINS = 6
+
+
+SQRT_BIN_CHOICES = (3, 6, 12)
 
 
 class QueryError(ValueError):
@@ -61,6 +67,7 @@ class Query:
     iterations: int = DEFAULT_ITERATIONS
     dent_steps: int = DEFAULT_DENT_STEPS
     truncation: float = DEFAULT_TRUNCATION
+    sqrt_bins: int = DEFAULT_SQRT_BINS
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -179,6 +186,11 @@ def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
     truncation = _number(data.get("truncation", DEFAULT_TRUNCATION), f"{where}.truncation")
     if not 0 <= truncation < 1:
         raise QueryError(f"{where}.truncation: expected a value in [0, 1), got {truncation}")
+    sqrt_bins = data.get("sqrt_bins", DEFAULT_SQRT_BINS)
+    if sqrt_bins not in SQRT_BIN_CHOICES or isinstance(sqrt_bins, bool):
+        raise QueryError(
+            f"{where}.sqrt_bins: expected one of {SQRT_BIN_CHOICES}, got {sqrt_bins!r}"
+        )
     return Query(
         str(chain),
         start,
@@ -192,6 +204,7 @@ def parse_query(data: Any, available: list[str], where: str = "query") -> Query:
         iterations,
         dent_steps,
         truncation,
+        sqrt_bins,
     )
 
 

@@ -7,6 +7,7 @@ from typing import Any
 
 from . import runtime
 from .query import Query
+from .sqrt_approximant import runtime_table
 
 
 def resolve_solver(query: Query) -> str:
@@ -41,6 +42,7 @@ def solve(query: Query) -> dict[str, Any]:
         iterations=query.iterations,
         dent_steps=query.dent_steps,
         truncation=query.truncation,
+        sqrt_table=runtime_table(query.sqrt_bins),
     )
     seconds = time.perf_counter() - begin
     stats = dict(result["stats"])

@@ -21,6 +21,7 @@ from .chain import Chain
 from .complete import complete_paths, matches
 from .forward import PlantedCase, as_batch
 from .physics import check_case
+from .sqrt_approximant import runtime_table
 
 # Planted tuples per chain: enough to resolve recall to a few tenths of a percent in a few
 # minutes for the whole sweep.
@@ -90,6 +91,10 @@ def settings_for(chain: Chain, defaults: dict[str, Any]) -> list[Setting]:
     for truncation in (1e-6, 1e-12, 0.0):
         out.append(Setting("truncation", f"{truncation:g}", options={"truncation": truncation}))
     out.append(Setting("newton steps", "24", options={"newton_steps": 24}))
+    if str(chain)[0] == "T":
+        for bins in (3, 12):
+            options = {"sqrt_table": runtime_table(bins)}
+            out.append(Setting("sqrt bins", str(bins), options=options))
     if str(chain) in QZ_TUPLES:
         out.append(Setting("solver", "qz", options={"solver": "qz"}))
     return out

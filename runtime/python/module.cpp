@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -42,13 +44,34 @@ Options make_options(int newton_steps, double inside_tolerance, double law_toler
   return o;
 }
 
+using SqrtTable = std::vector<std::array<double, 6>>;
+
+// A square-root approximant table must cover [0, 1] with contiguous bins of finite coefficients.
+void check_sqrt_table(const SqrtTable& table) {
+  if (table.empty()) return;
+  double edge = 0;
+  for (size_t i = 0; i < table.size(); ++i) {
+    const auto& row = table[i];
+    for (const double x : row)
+      if (!std::isfinite(x))
+        throw QueryError("sqrt_table[" + std::to_string(i) + "]: values must be finite");
+    if (row[0] != edge || !(row[1] > row[0]))
+      throw QueryError("sqrt_table[" + std::to_string(i) +
+                       "]: bins must cover [0, 1] in order (lo = previous hi, hi > lo)");
+    edge = row[1];
+  }
+  if (edge != 1.0) throw QueryError("sqrt_table: the last bin must end at 1");
+}
+
 Options solver_options(Options o, const std::string& solver, int pieces, int iterations,
-                       int dent_steps, double truncation) {
+                       int dent_steps, double truncation, const SqrtTable& sqrt_table) {
   o.solver = parse_solver(solver);
   o.pieces = pieces;
   o.iterations = iterations;
   o.dent_steps = dent_steps;
   o.truncation = truncation;
+  check_sqrt_table(sqrt_table);
+  o.sqrt_table = sqrt_table;
   return o;
 }
 
@@ -280,12 +303,12 @@ PYBIND11_MODULE(_specpoly, m) {
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
          const Array& eta, const std::string& precision, int newton_steps, double inside_tolerance,
          double law_tolerance, const std::string& solver, int pieces, int iterations,
-         int dent_steps, double truncation) {
+         int dent_steps, double truncation, const SqrtTable& sqrt_table) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Precision p = parse_precision(precision);
         const Options o =
             solver_options(make_options(newton_steps, inside_tolerance, law_tolerance), solver,
-                           pieces, iterations, dent_steps, truncation);
+                           pieces, iterations, dent_steps, truncation, sqrt_table);
         std::vector<Result> results;
         results.reserve(queries.size());
         {
@@ -301,16 +324,17 @@ PYBIND11_MODULE(_specpoly, m) {
       py::arg("inside_tolerance") = -1.0, py::arg("law_tolerance") = -1.0,
       py::arg("solver") = "auto", py::arg("pieces") = Options{}.pieces,
       py::arg("iterations") = Options{}.iterations, py::arg("dent_steps") = Options{}.dent_steps,
-      py::arg("truncation") = Options{}.truncation);
+      py::arg("truncation") = Options{}.truncation, py::arg("sqrt_table") = SqrtTable{});
 
   m.def(
       "bench",
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
          const Array& eta, const std::string& precision, int newton_steps, int repeats,
-         const std::string& solver, int pieces, int iterations, int dent_steps, double truncation) {
+         const std::string& solver, int pieces, int iterations, int dent_steps, double truncation,
+         const SqrtTable& sqrt_table) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Options o = solver_options(make_options(newton_steps, -1, -1), solver, pieces,
-                                         iterations, dent_steps, truncation);
+                                         iterations, dent_steps, truncation, sqrt_table);
         const BenchResult r = [&] {
           py::gil_scoped_release release;
           return bench(queries, parse_precision(precision), o, repeats);
@@ -331,5 +355,5 @@ PYBIND11_MODULE(_specpoly, m) {
       py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
       py::arg("repeats") = 5, py::arg("solver") = "auto", py::arg("pieces") = Options{}.pieces,
       py::arg("iterations") = Options{}.iterations, py::arg("dent_steps") = Options{}.dent_steps,
-      py::arg("truncation") = Options{}.truncation);
+      py::arg("truncation") = Options{}.truncation, py::arg("sqrt_table") = SqrtTable{});
 }

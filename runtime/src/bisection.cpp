@@ -166,7 +166,12 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   using std::abs;
   const ChainKernels<Scalar>& k = *s.kernels;
   const bool approximant = k.length > 1 && query.chain[0] == 'T';
-  const int bins = approximant ? generated::kSqrtBinCount : 1;
+  // The approximant's table: the query's, or the generated one.
+  std::vector<std::array<double, 6>> table = options.sqrt_table;
+  if (table.empty())
+    for (const auto& row : generated::kSqrtBins)
+      table.push_back({row[0], row[1], row[2], row[3], row[4], row[5]});
+  const int bins = approximant ? int(table.size()) : 1;
   const double slack = phases.inside_tolerance();
   const int steps = phases.newton_steps();
   std::vector<PathVertex> path;
@@ -184,14 +189,14 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       Scalar* scalars = s.in + 6 + last * generated::kVertexStride;
       std::swap(scalars[generated::kScalarEta], scalars[generated::kScalarInvEta]);
     }
-    if (approximant && generated::kSqrtBins[bin][1] < lowest * (1 - 1e-9)) continue;
+    if (approximant && table[size_t(bin)][1] < lowest * (1 - 1e-9)) continue;
     ++s.result.stats.systems;
     if (approximant) {
       Scalar* scalars = s.in + 6;  // the first vertex's block
-      scalars[generated::kScalarC0] = Scalar(generated::kSqrtBins[bin][2]);
-      scalars[generated::kScalarC1] = Scalar(generated::kSqrtBins[bin][3]);
-      scalars[generated::kScalarD0] = Scalar(generated::kSqrtBins[bin][4]);
-      scalars[generated::kScalarD1] = Scalar(generated::kSqrtBins[bin][5]);
+      scalars[generated::kScalarC0] = Scalar(table[size_t(bin)][2]);
+      scalars[generated::kScalarC1] = Scalar(table[size_t(bin)][3]);
+      scalars[generated::kScalarD0] = Scalar(table[size_t(bin)][4]);
+      scalars[generated::kScalarD1] = Scalar(table[size_t(bin)][5]);
     }
     const auto t0 = Clock::now();
     phases.coefficients(s);

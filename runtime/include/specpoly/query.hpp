@@ -35,6 +35,9 @@ struct Options {
   int iterations = 3;  // bisection: refinement steps per root bracket (each ~1000x narrower)
   int dent_steps = 3;  // bisection: steps searching a dip of |det| for a close pair of roots
   double truncation = 1e-9;  // bisection: drop terms below this times the largest coefficient
+  // bisection: the square-root approximant's bins, (lo, hi, c0, c1, d0, d1) each, covering
+  // [0, 1] in order; empty: the six generated bins of the supplement's table.
+  std::vector<std::array<double, 6>> sqrt_table;
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
   int newton_steps = -1;  // < 0: 2 in double, 4 in float
