@@ -279,7 +279,9 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
   };
   // At a near-double root Newton only halves the error per step: the few default steps leave
   // the candidate short, so it gets more (newton_polish stops a seed that stops converging).
-  if (!converged()) newton_polish(fa, fb, kMorePolishSteps, u, v, f, size, g);
+  // Only a candidate already near a root is worth them: spurious ones sit at residuals near 1.
+  const bool near = abs(f[0]) <= Scalar(1e-3) * size[0] && abs(f[1]) <= Scalar(1e-3) * size[1];
+  if (!converged() && near) newton_polish(fa, fb, kMorePolishSteps, u, v, f, size, g);
   if (!converged()) return;
   ++s.result.stats.candidates;
   const double ud = double(u), vd = double(v);
@@ -298,10 +300,15 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
   add_path(s.result.paths, Path{{{x, ud, vd}}, verdict.residual}, same_path_distance<Scalar>());
   // Two paths about to merge (near a caustic) give det R(v) a close pair of roots that rounding
   // can take off the real axis, one or both: the neighbour is sought along the tangent of a = 0.
-  const Scalar na = std::hypot(g[0], g[1]), nb = std::hypot(g[2], g[3]);
-  if (siblings && na > 0 && nb > 0 && abs(g[0] * g[3] - g[1] * g[2]) < Scalar(0.005) * na * nb)
+  // Squared norms: this test runs for every path found, the square root only where it passes.
+  const Scalar na2 = g[0] * g[0] + g[1] * g[1], nb2 = g[2] * g[2] + g[3] * g[3];
+  const Scalar cross = g[0] * g[3] - g[1] * g[2];
+  if (siblings && na2 > 0 && nb2 > 0 && cross * cross < Scalar(0.02 * 0.02) * na2 * nb2) {
+    using std::sqrt;
+    const Scalar na = sqrt(na2);
     for (const double t : {-0.02, -0.003, -0.0005, 0.0005, 0.003, 0.02})
       siblings->emplace_back(u - Scalar(t) * g[1] / na, v + Scalar(t) * g[0] / na);
+  }
 }
 
 template <typename Scalar>
