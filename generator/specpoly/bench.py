@@ -127,6 +127,9 @@ def bench_chain(
         repeats = min(repeats, 3)
     cases = _planted(chain, tuples, seed)
     batch = as_batch(cases)
+    # An untimed warm-up: the first chain of a run otherwise pays for the processor leaving its
+    # idle state and for first-touch page faults (R measured 1.3 µs cold against 0.95 warm).
+    rt.bench(str(chain), *as_batch(cases[:200]), precision=precision, repeats=1)
     result = rt.bench(str(chain), *batch, precision=precision, repeats=repeats)
     answers = rt.solve_batch(str(chain), *batch, precision=precision)
     recall, invalid = score(cases, answers, precision)

@@ -303,10 +303,10 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
   // Squared norms: this test runs for every path found, the square root only where it passes.
   const Scalar na2 = g[0] * g[0] + g[1] * g[1], nb2 = g[2] * g[2] + g[3] * g[3];
   const Scalar cross = g[0] * g[3] - g[1] * g[2];
-  if (siblings && na2 > 0 && nb2 > 0 && cross * cross < Scalar(0.02 * 0.02) * na2 * nb2) {
+  if (siblings && na2 > 0 && nb2 > 0 && cross * cross < Scalar(0.01 * 0.01) * na2 * nb2) {
     using std::sqrt;
     const Scalar na = sqrt(na2);
-    for (const double t : {-0.02, -0.003, -0.0005, 0.0005, 0.003, 0.02})
+    for (const double t : {-0.01, -0.001, 0.001, 0.01})
       siblings->emplace_back(u - Scalar(t) * g[1] / na, v + Scalar(t) * g[0] / na);
   }
 }
