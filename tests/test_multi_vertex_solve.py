@@ -15,19 +15,18 @@ from specpoly.derivation import derive
 from specpoly.forward import as_batch, plant_chain
 
 # chain: (cases, minimum recall) at the default settings (pieces picked by the solver, 3 refinement
-# steps, 3 dent steps). RR and RT are held to the target recall, 99.9% (measured on this seed: 1.0
-# of 2000 and of 1000). Measured for the others: TR 0.997 (1000), TT 0.998 (500; 1.0 at 133
-# pieces, the same 1 miss in 1500 over three seeds at either), RRR 0.987 (150);
-# their bounds sit a case under the measurement, since lane-parallel arithmetic may round
-# differently on another instruction set. docs/benchmarks.md records the figures on another
-# seed. TR's misses are not recovered by finer partitions, more steps or another truncation; RRR's
+# steps, 3 dent steps, 12 square-root bins). RR, RT, TR and TT are held to the target recall,
+# 99.9% (TT, at 500 cases, to one miss; measured on this seed: 1.0 of 2000, 1000, 1000 and
+# 500). RRR measured 0.987 (150); its
+# bound sits a case under the measurement, since lane-parallel arithmetic may round differently
+# on another instruction set. docs/benchmarks.md records the figures on another seed. RRR's
 # 33x33-and-up Bézout matrices are ill-conditioned enough that det R(v) is noisy on parts of
 # [0, 1] (docs/design.md).
 CASES = {
     "RR": (2000, 0.999),
     "RT": (1000, 0.999),
-    "TR": (1000, 0.996),
-    "TT": (500, 0.996),
+    "TR": (1000, 0.999),
+    "TT": (500, 0.998),
     "RRR": (150, 0.98),
 }
 
@@ -112,17 +111,18 @@ def test_sqrt_table_option_changes_the_systems_and_is_checked(rt):
     rng = np.random.default_rng(17)
     cases = [plant_chain(rng, "TR") for _ in range(40)]
     batch = as_batch(cases)
-    six = rt.solve_batch("TR", *batch)
-    twelve = rt.solve_batch("TR", *batch, sqrt_table=runtime_table(12))
+    twelve = rt.solve_batch("TR", *batch)  # the generated default
+    six = rt.solve_batch("TR", *batch, sqrt_table=runtime_table(6))  # the supplement's table
     # More bins, more systems per tuple (fewer are pruned than added); every path still planted.
     assert sum(a["stats"]["systems"] for a in twelve) > sum(a["stats"]["systems"] for a in six)
-    for case, answer in zip(cases, twelve):
-        assert any(
-            all(
-                np.linalg.norm(np.array(v["position"]) - q) < 1e-6
-                for v, q in zip(p["vertices"], case.positions)
+    for answers in (six, twelve):
+        for case, answer in zip(cases, answers):
+            assert any(
+                all(
+                    np.linalg.norm(np.array(v["position"]) - q) < 1e-6
+                    for v, q in zip(p["vertices"], case.positions)
+                )
+                for p in answer["paths"]
             )
-            for p in answer["paths"]
-        )
     with pytest.raises(ValueError, match="sqrt_table: the last bin must end at 1"):
         rt.solve_batch("TR", *batch, sqrt_table=[[0.0, 0.5, 0.1, 1.0, 1.0, 1.0]])

@@ -17,7 +17,7 @@ from .ir import Kernel
 from .pipeline import CompiledChain
 from .polyprogram import DenseKernel
 from .printer import ScalarCxxPrinter
-from .sqrt_approximant import BINS
+from .sqrt_approximant import DEFAULT_BINS, table
 
 TEMPLATES = Path(__file__).resolve().parents[2] / "templates"
 REGENERATE = "make generate  (or: .venv/bin/specpoly generate --chains <CHAINS> --out generated)"
@@ -137,7 +137,7 @@ def render_registry(chains: list[CompiledChain], env: jinja2.Environment) -> str
         regenerate=REGENERATE,
         vertex_stride=layout.VERTEX_STRIDE,
         vertex_scalars=layout.VERTEX_SCALARS,
-        sqrt_bins=BINS,
+        sqrt_bins=table(DEFAULT_BINS),
     )
 
 

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .chain import Chain, ChainError
+from .sqrt_approximant import DEFAULT_BINS
 
 SOLVERS = ("auto", "expand", "bisection", "qz")
 PRECISIONS = ("double", "float")
@@ -40,8 +41,8 @@ DEFAULT_PIECES = 0  # 0: the solver picks (69 up to 16x16, else 133; 37 with the
 DEFAULT_ITERATIONS = 3
 DEFAULT_DENT_STEPS = 3
 DEFAULT_TRUNCATION = 1e-9
-# Bins of the square-root approximant (sqrt_approximant.table): the supplement's six by default.
-DEFAULT_SQRT_BINS = 6
+# Bins of the square-root approximant (sqrt_approximant.table); the generated default is twelve.
+DEFAULT_SQRT_BINS = DEFAULT_BINS
 
 
 SQRT_BIN_CHOICES = (3, 6, 12)

@@ -76,6 +76,12 @@ EDGES = {
 }
 
 
+# The solver's default: twelve bins. The supplement's six lose about 3 TR paths in 1000 where the
+# approximant's 1e-3 error lifts two nearby paths apart; twelve (errors near 1e-4) lose 2 in
+# 3000, for 1.6x the time of TR (docs/accuracy.md, docs/tradeoff.md).
+DEFAULT_BINS = 12
+
+
 def table(bins: int) -> tuple[tuple[float, float, float, float, float, float], ...]:
     """The approximant table with this many bins: the supplement's for 6, fitted otherwise."""
     if bins == len(BINS):
@@ -99,5 +105,5 @@ def table_max_error(rows: tuple, samples: int = 4001) -> list[float]:
 
 
 def runtime_table(bins: int) -> list[list[float]]:
-    """The table the runtime takes as its sqrt_table option: empty for its generated six bins."""
-    return [] if bins == len(BINS) else [list(row) for row in table(bins)]
+    """The table the runtime takes as its sqrt_table option: empty for its generated default."""
+    return [] if bins == DEFAULT_BINS else [list(row) for row in table(bins)]

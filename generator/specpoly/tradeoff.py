@@ -92,7 +92,7 @@ def settings_for(chain: Chain, defaults: dict[str, Any]) -> list[Setting]:
         out.append(Setting("truncation", f"{truncation:g}", options={"truncation": truncation}))
     out.append(Setting("newton steps", "24", options={"newton_steps": 24}))
     if str(chain)[0] == "T":
-        for bins in (3, 12):
+        for bins in (3, 6):
             options = {"sqrt_table": runtime_table(bins)}
             out.append(Setting("sqrt bins", str(bins), options=options))
     if str(chain) in QZ_TUPLES:
