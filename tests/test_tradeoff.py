@@ -11,7 +11,8 @@ import pytest
 from conftest import physical
 from specpoly.complete import complete_paths, matches
 from specpoly.forward import plant_chain, plant_many
-from specpoly.tradeoff import pareto, score_answers
+from specpoly.scoring import score_answers
+from specpoly.tradeoff import pareto
 
 
 def _row(us, recall, precision=1.0):

@@ -15,7 +15,7 @@ from . import runtime
 from .chain import Chain
 from .exact import exact_roots, exact_system
 from .forward import PlantedCase, as_batch, plant_chain, plant_many
-from .physics import check_case
+from .scoring import score_answers
 from .verify import sample_inputs
 
 
@@ -74,23 +74,9 @@ def _planted(chain: Chain, tuples: int, seed: int) -> list[PlantedCase]:
 
 
 def score(cases: list[PlantedCase], answers: list[dict], precision: str) -> tuple[float, int]:
-    """Recall of the planted paths and the number of returned paths failing the physics check.
-
-    The check is the independent numpy one (physics.py), at the tolerances the tests use.
-    """
-    double = precision == "double"
-    tolerance = 1e-6 if double else 1e-3
-    law, plane, inside = (1e-5, 1e-7, 1e-6) if double else (5e-3, 1e-4, 1e-3)
-    found = invalid = 0
-    for case, answer in zip(cases, answers):
-        hit = False
-        for path in answer["paths"]:
-            positions = [np.array(v["position"]) for v in path["vertices"]]
-            ok, _ = check_case(case, positions, law, plane, inside)
-            invalid += not ok
-            hit |= all(np.linalg.norm(p - q) < tolerance for p, q in zip(positions, case.positions))
-        found += hit
-    return found / len(cases), invalid
+    """Recall of the planted paths and the number of returned paths failing the physics check."""
+    scores = score_answers(cases, answers, precision)
+    return scores["recall"], scores["invalid_paths"]
 
 
 def bench_chain(
@@ -262,7 +248,8 @@ def settings_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[s
     return header, rows
 
 
-def _markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
+def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    """A right-aligned markdown table as lines."""
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
     return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
@@ -290,7 +277,7 @@ def markdown_report(results: list[dict[str, Any]], command: str) -> str:
         "machine: hand-vectorised AVX R 0.7–0.9 µs, T 1.7 µs; RR bisection (100 pieces, 10 "
         "halvings) 0.6–1.0 ms at 98.4% recall with 18% of returned paths invalid; TT 15–146 ms.",
         "",
-        *_markdown_table(header, rows),
+        *markdown_table(header, rows),
     ]
     s_header, s_rows = settings_rows(results)
     if s_rows:
@@ -302,6 +289,6 @@ def markdown_report(results: list[dict[str, Any]], command: str) -> str:
             "and dent steps at their defaults), on the same planted tuples in double (QZ on the "
             "first few only: its companion pencils are large).",
             "",
-            *_markdown_table(s_header, s_rows),
+            *markdown_table(s_header, s_rows),
         ]
     return "\n".join(lines) + "\n"

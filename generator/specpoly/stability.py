@@ -17,12 +17,10 @@ from typing import Any
 import numpy as np
 
 from . import runtime
+from .bench import markdown_table
 from .forward import PlantedCase, as_batch, plant_chain, random_triangle
-from .physics import check_case, reflect, refract
-
-# Matching (relative to the triangle's size) and physics tolerances per precision.
-MATCH = {"double": 1e-6, "float": 1e-3}
-PHYSICS = {"double": (1e-5, 1e-7, 1e-6), "float": (5e-3, 1e-4, 1e-3)}
+from .physics import reflect, refract
+from .scoring import score_answers
 
 
 def _unit(x: np.ndarray) -> np.ndarray:
@@ -369,41 +367,19 @@ def plant_class(name: str, chain: str, count: int, seed: int) -> list[PlantedCas
     return cases
 
 
-def _size(case: PlantedCase, vertex: int) -> float:
-    p = case.triangles[vertex][0]
-    return max(np.linalg.norm(p[1] - p[0]), np.linalg.norm(p[2] - p[0]))
-
-
 def score_class(cases: list[PlantedCase], precision: str) -> dict[str, Any]:
     """Recall, precision and the largest relative position error of the default solver."""
     rt = runtime.load()
     answers = rt.solve_batch(cases[0].chain, *as_batch(cases), precision=precision)
-    law, plane, inside = PHYSICS[precision]
-    found = returned = invalid = 0
-    worst = 0.0
-    for case, answer in zip(cases, answers):
-        best = np.inf
-        for path in answer["paths"]:
-            positions = [np.array(v["position"]) for v in path["vertices"]]
-            ok, _ = check_case(case, positions, law, plane, inside)
-            returned += 1
-            invalid += not ok
-            error = max(
-                np.linalg.norm(p - q) / _size(case, i)
-                for i, (p, q) in enumerate(zip(positions, case.positions))
-            )
-            best = min(best, error)
-        if best < MATCH[precision]:
-            found += 1
-            worst = max(worst, float(best))
+    scores = score_answers(cases, answers, precision, relative=True)
     planted = not np.isnan(cases[0].positions).any()
     return {
         "cases": len(cases),
-        "recall": found / len(cases) if planted else None,
-        "precision": 1.0 - invalid / returned if returned else 1.0,
-        "returned": returned,
-        "invalid_paths": invalid,
-        "max_error": worst,
+        "recall": scores["recall"] if planted else None,
+        "precision": scores["precision"],
+        "returned": scores["returned"],
+        "invalid_paths": scores["invalid_paths"],
+        "max_error": scores["max_error"] or 0.0,
     }
 
 
@@ -472,9 +448,7 @@ def stability_markdown(rows: list[dict[str, Any]], command: str) -> str:
         "relative vertex error of a found planted path. Overall recall: "
         f"double {overall_recall(rows, 'double'):.4f}, float {overall_recall(rows, 'float'):.4f}.",
         "",
-        "| " + " | ".join(header) + " |",
-        "|" + "|".join("---:" for _ in header) + "|",
-        *("| " + " | ".join(row) + " |" for row in body),
+        *markdown_table(header, body),
         "",
     ]
     return "\n".join(lines)

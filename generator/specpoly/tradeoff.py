@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 
 from . import runtime
-from .bench import QZ_TUPLES, _planted, machine
+from .bench import QZ_TUPLES, _planted, machine, markdown_table
 from .chain import Chain
 from .complete import complete_paths, matches
 from .forward import PlantedCase, as_batch
-from .physics import check_case
+from .scoring import MATCH, score_answers
 from .sqrt_approximant import runtime_table
 
 # Planted tuples per chain: enough to resolve recall to a few tenths of a percent in a few
@@ -34,11 +34,6 @@ COMPLETE_TUPLES = 12
 # multi-vertex chains, cross-checked against forward tracing and the physics check.
 REFERENCE_OPTIONS = {"pieces": 512, "iterations": 8, "dent_steps": 8, "truncation": 0.0}
 REFERENCE_TUPLES = 100
-
-
-# Matching and physics tolerances per precision, as the benchmark and the tests use them.
-MATCH = {"double": 1e-6, "float": 1e-3}
-PHYSICS = {"double": (1e-5, 1e-7, 1e-6), "float": (5e-3, 1e-4, 1e-3)}
 
 
 @dataclass
@@ -102,40 +97,6 @@ def settings_for(chain: Chain, defaults: dict[str, Any]) -> list[Setting]:
 
 def _bisection(**options: Any) -> dict[str, Any]:
     return {"solver": "bisection", **options}
-
-
-def score_answers(
-    cases: list[PlantedCase], answers: list[dict], precision: str
-) -> dict[str, float | int]:
-    """Recall, precision and position errors of one setting's answers.
-
-    Returns:
-        recall (planted paths found), precision (returned paths passing the physics check, 1.0
-        when nothing was returned), returned, invalid, and the max and median over found planted
-        paths of the largest vertex distance to the planted one.
-    """
-    law, plane, inside = PHYSICS[precision]
-    found = returned = invalid = 0
-    errors: list[float] = []
-    for case, answer in zip(cases, answers):
-        best = np.inf
-        for path in answer["paths"]:
-            positions = [np.array(v["position"]) for v in path["vertices"]]
-            ok, _ = check_case(case, positions, law, plane, inside)
-            returned += 1
-            invalid += not ok
-            best = min(best, max(np.linalg.norm(p - q) for p, q in zip(positions, case.positions)))
-        if best < MATCH[precision]:
-            found += 1
-            errors.append(float(best))
-    return {
-        "recall": found / len(cases),
-        "precision": 1.0 - invalid / returned if returned else 1.0,
-        "returned": returned,
-        "invalid_paths": invalid,
-        "max_error": max(errors) if errors else None,
-        "median_error": float(np.median(errors)) if errors else None,
-    }
 
 
 def measure(
@@ -342,9 +303,7 @@ def tradeoff_markdown(results: list[dict[str, Any]], command: str, plot: str | N
                 f"planted paths, and {ref['invalid_paths']} of them fail the physics check.",
                 "",
             ]
-        lines += ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
-        lines += ["| " + " | ".join(row) + " |" for row in rows]
-        lines.append("")
+        lines += [*markdown_table(header, rows), ""]
     return "\n".join(lines)
 
 
