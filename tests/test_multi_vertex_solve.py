@@ -126,3 +126,8 @@ def test_sqrt_table_option_changes_the_systems_and_is_checked(rt):
             )
     with pytest.raises(ValueError, match="sqrt_table: the last bin must end at 1"):
         rt.solve_batch("TR", *batch, sqrt_table=[[0.0, 0.5, 0.1, 1.0, 1.0, 1.0]])
+    gap = [[0.0, 0.4, 0.1, 1.0, 1.0, 1.0], [0.5, 1.0, 0.1, 1.0, 1.0, 1.0]]
+    with pytest.raises(ValueError, match=r"sqrt_table\[1\]: bins must cover \[0, 1\] in order"):
+        rt.solve_batch("TR", *batch, sqrt_table=gap)
+    with pytest.raises(ValueError, match=r"sqrt_table\[0\]: values must be finite"):
+        rt.solve_batch("TR", *batch, sqrt_table=[[0.0, 1.0, float("nan"), 1.0, 1.0, 1.0]])
