@@ -166,11 +166,14 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   using std::abs;
   const ChainKernels<Scalar>& k = *s.kernels;
   const bool approximant = k.length > 1 && query.chain[0] == 'T';
-  // The approximant's table: the query's, or the generated one.
-  std::vector<std::array<double, 6>> table = options.sqrt_table;
-  if (table.empty())
+  // The approximant's table: the query's, or the generated one (converted once).
+  static const std::vector<std::array<double, 6>> generated_table = [] {
+    std::vector<std::array<double, 6>> out;
     for (const auto& row : generated::kSqrtBins)
-      table.push_back({row[0], row[1], row[2], row[3], row[4], row[5]});
+      out.push_back({row[0], row[1], row[2], row[3], row[4], row[5]});
+    return out;
+  }();
+  const auto& table = options.sqrt_table.empty() ? generated_table : options.sqrt_table;
   const int bins = approximant ? int(table.size()) : 1;
   const double slack = phases.inside_tolerance();
   const int steps = phases.newton_steps();
@@ -305,14 +308,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         return Seed::kNoPath;
       }
       if (approximant) seek_sibling(ud, vd);
-      if (!approximant && !sibling) {
-        const Scalar na = std::hypot(g[0], g[1]), nb = std::hypot(g[2], g[3]);
-        if (na > 0 && nb > 0 && abs(g[0] * g[3] - g[1] * g[2]) < Scalar(kGrazing) * na * nb) {
-          const Scalar tu = -g[1] / na, tv = g[0] / na;
-          for (const double t : kSiblingOffsets)
-            siblings.emplace_back(u + Scalar(t) * tu, w + Scalar(t) * tv);
-        }
-      }
+      Scalar tu, tv;
+      if (!approximant && !sibling && grazing_tangent(g, Scalar(kGrazing), tu, tv))
+        for (const double t : kSiblingOffsets)
+          siblings.emplace_back(u + Scalar(t) * tu, w + Scalar(t) * tv);
       return Seed::kPath;
     };
     // Seeds for u are the real roots of a(., v), the lower-degree constraint. Where the curve

@@ -300,15 +300,10 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
   add_path(s.result.paths, Path{{{x, ud, vd}}, verdict.residual}, same_path_distance<Scalar>());
   // Two paths about to merge (near a caustic) give det R(v) a close pair of roots that rounding
   // can take off the real axis, one or both: the neighbour is sought along the tangent of a = 0.
-  // Squared norms: this test runs for every path found, the square root only where it passes.
-  const Scalar na2 = g[0] * g[0] + g[1] * g[1], nb2 = g[2] * g[2] + g[3] * g[3];
-  const Scalar cross = g[0] * g[3] - g[1] * g[2];
-  if (siblings && na2 > 0 && nb2 > 0 && cross * cross < Scalar(0.01 * 0.01) * na2 * nb2) {
-    using std::sqrt;
-    const Scalar na = sqrt(na2);
+  Scalar tu, tv;
+  if (siblings && grazing_tangent(g, Scalar(0.01), tu, tv))
     for (const double t : {-0.01, -0.001, 0.001, 0.01})
-      siblings->emplace_back(u - Scalar(t) * g[1] / na, v + Scalar(t) * g[0] / na);
-  }
+      siblings->emplace_back(u + Scalar(t) * tu, v + Scalar(t) * tv);
 }
 
 template <typename Scalar>

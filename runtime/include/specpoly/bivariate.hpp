@@ -104,6 +104,22 @@ void newton_polish(const Poly& fa, const Poly& fb, int steps, Scalar& u, Scalar&
   if (gradients) gradients[0] = au, gradients[1] = av, gradients[2] = bu, gradients[3] = bv;
 }
 
+// Whether the curves a = 0 and b = 0 cross at a grazing angle (sine below `sine`) where their
+// gradients are g = (da/du, da/dv, db/du, db/dv), as newton_polish returns them; if so, (tu, tv)
+// is the unit tangent of a = 0, along which a second, nearby crossing is sought. Squared norms:
+// this runs for every path found, the square root only where the test passes.
+template <typename Scalar>
+bool grazing_tangent(const Scalar g[4], Scalar sine, Scalar& tu, Scalar& tv) {
+  using std::sqrt;
+  const Scalar na2 = g[0] * g[0] + g[1] * g[1], nb2 = g[2] * g[2] + g[3] * g[3];
+  const Scalar cross = g[0] * g[3] - g[1] * g[2];
+  if (!(na2 > 0) || !(nb2 > 0) || !(cross * cross < sine * sine * na2 * nb2)) return false;
+  const Scalar na = sqrt(na2);
+  tu = -g[1] / na;
+  tv = g[0] / na;
+  return true;
+}
+
 // The bivariate view of the unrolled (single-vertex) chains; their v-exponents are bounded by the
 // total degree, which the determinant degree bounds.
 template <typename Scalar>
