@@ -25,10 +25,21 @@ add_library(specpoly_runtime STATIC
   src/bisection.cpp
   src/forward_trace.cpp
   src/bezout_lanes.cpp
-  src/det_scan.cpp)
+  src/det_scan.cpp
+  src/render/cone_tree.cpp
+  src/render/embree_scene.cpp
+  src/render/path_measure.cpp
+  src/render/caustics.cpp
+  src/render/glints.cpp
+  src/render/renderer.cpp
+  src/render/photon_reference.cpp
+  src/render/obj_loader.cpp)
 target_include_directories(specpoly_runtime PUBLIC include ${SPECPOLY_ROOT}/generated)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-target_link_libraries(specpoly_runtime PUBLIC Eigen3::Eigen)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(tinyobjloader REQUIRED)
+target_link_libraries(specpoly_runtime PUBLIC Eigen3::Eigen embree TBB::tbb tinyobjloader::tinyobjloader)
 target_compile_options(specpoly_runtime PRIVATE ${SPECPOLY_WARNINGS})
 if(SPECPOLY_FAST_MATH)
   target_compile_options(specpoly_runtime PUBLIC -ffast-math)
@@ -41,7 +52,7 @@ find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
 execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
                 OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(_specpoly python/module.cpp)
+pybind11_add_module(_specpoly python/module.cpp python/bind_render.cpp python/bind_mesh_io.cpp)
 target_link_libraries(_specpoly PRIVATE specpoly_runtime)
 target_compile_options(_specpoly PRIVATE -Wall -Wextra)
 # The extension lands inside the Python package so the installed CLI imports it directly.

@@ -215,9 +215,14 @@ const ChainKernels<double>& chain_or_throw(const std::string& chain) {
 
 }  // namespace
 
+void bind_render(py::module_& m);
+void bind_mesh_io(py::module_& m);
+
 PYBIND11_MODULE(_specpoly, m) {
   m.doc() = "specpoly runtime: exact specular-path solving from generated kernels";
   py::register_exception<QueryError>(m, "QueryError", PyExc_ValueError);
+  bind_render(m);
+  bind_mesh_io(m);
 
   m.def("generated_chains", &generated_chains);
 
