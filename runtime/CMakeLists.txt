@@ -29,6 +29,7 @@ add_library(specpoly_runtime STATIC
   src/render/cone_tree.cpp
   src/render/embree_scene.cpp
   src/render/path_measure.cpp
+  src/render/path_search.cpp
   src/render/caustics.cpp
   src/render/glints.cpp
   src/render/renderer.cpp

@@ -1,1 +1,230 @@
-// placeholder, filled in by the scenes issue
+#include "specpoly/render/renderer.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "specpoly/chain_table.hpp"
+#include "specpoly/render/camera.hpp"
+#include "specpoly/render/caustics.hpp"
+#include "specpoly/render/fresnel.hpp"
+#include "specpoly/render/glints.hpp"
+
+namespace specpoly::render {
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool finite(const Vec& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+void check(bool ok, const std::string& message) {
+  if (!ok) throw SceneError(message);
+}
+
+void validate(const Scene& s) {
+  check(s.normals.size() == s.positions.size(),
+        "normals: " + std::to_string(s.normals.size()) + " rows for " +
+            std::to_string(s.positions.size()) + " positions");
+  for (size_t i = 0; i < s.positions.size(); ++i) {
+    check(finite(s.positions[i]), "positions[" + std::to_string(i) + "]: not finite");
+    check(finite(s.normals[i]), "normals[" + std::to_string(i) + "]: not finite");
+  }
+  check(s.material_of.size() == s.triangles.size(),
+        "material_of: " + std::to_string(s.material_of.size()) + " entries for " +
+            std::to_string(s.triangles.size()) + " triangles");
+  for (size_t t = 0; t < s.triangles.size(); ++t) {
+    for (int c = 0; c < 3; ++c)
+      check(s.triangles[t][c] >= 0 && s.triangles[t][c] < static_cast<int>(s.positions.size()),
+            "triangles[" + std::to_string(t) + "]: vertex index out of range");
+    check(s.material_of[t] >= 0 && s.material_of[t] < static_cast<int>(s.materials.size()),
+          "material_of[" + std::to_string(t) + "]: material index out of range");
+  }
+  for (const Material& m : s.materials) {
+    if (m.kind == MaterialKind::kDielectric)
+      check(m.int_ior > 0 && m.ext_ior > 0 && std::isfinite(m.int_ior) && std::isfinite(m.ext_ior),
+            "materials." + m.name + ": int_ior and ext_ior must be finite and > 0");
+  }
+  for (size_t i = 0; i < s.lights.size(); ++i)
+    check(finite(s.lights[i].position) && finite(s.lights[i].intensity),
+          "lights[" + std::to_string(i) + "]: not finite");
+  const Camera& c = s.camera;
+  check(c.width > 0 && c.height > 0, "camera: resolution must be positive");
+  check(c.fov > 0 && c.fov < 180, "camera.fov: must lie in (0, 180) degrees");
+  check(finite(c.origin) && finite(c.target) && finite(c.up), "camera: not finite");
+  const Vec view = c.target - c.origin;
+  check(length(view) > 0, "camera: origin equals target");
+  check(length(cross(normalize(view), c.up)) > 1e-9 * length(c.up),
+        "camera.up: parallel to the view direction");
+  for (const std::string& chain : s.chains) {
+    check(!chain.empty() && chain.find_first_not_of("RT") == std::string::npos,
+          "chains: '" + chain + "' is not a word over R and T");
+  }
+  const auto missing = missing_chains(s);
+  if (!missing.empty()) {
+    std::string list;
+    for (const auto& m : missing) list += (list.empty() ? "" : ",") + m;
+    throw SceneError("chains: " + list + " has no built kernel; generate it with `specpoly " +
+                     "generate --scene SCENE` (or `make generate CHAINS=...`)");
+  }
+}
+
+struct Branch {
+  Vec origin, direction, weight;
+  int skip, depth;
+};
+
+// Radiance through one pixel centre: the camera ray split deterministically at specular surfaces
+// (both branches of a dielectric), ending at diffuse points lit directly and through caustics.
+Vec shade(const RenderContext& context, const RenderSettings& settings, const PinholeCamera& camera,
+          int px, int py, RenderStats* stats, SearchTimers* timers) {
+  const Scene& scene = context.scene;
+  Vec radiance{0, 0, 0};
+  Branch stack[32];
+  int top = 0;
+  stack[top++] = {camera.origin(), camera.direction(px + 0.5, py + 0.5), {1, 1, 1}, -1, 0};
+  while (top > 0) {
+    const Branch b = stack[--top];
+    const double t0 = now();
+    const Hit hit = context.rays.intersect(b.origin, b.direction, b.skip);
+    if (hit.triangle < 0) {
+      stats->seconds_camera += now() - t0;
+      continue;
+    }
+    const Vec d = normalize(b.direction);
+    const Material& m = scene.materials[scene.material_of[hit.triangle]];
+    const Vec ng = geometric_normal(scene, hit.triangle);
+    if (m.kind == MaterialKind::kDiffuse) {
+      const Vec facing = dot(ng, d) < 0 ? ng : -ng;
+      Vec irradiance = direct_irradiance(context, hit.position, facing, hit.triangle);
+      stats->seconds_camera += now() - t0;
+      ++stats->shading_points;
+      irradiance = irradiance +
+                   caustic_irradiance(context, hit.position, facing, hit.triangle, stats, timers);
+      for (int c = 0; c < 3; ++c) radiance[c] += b.weight[c] * m.albedo[c] / M_PI * irradiance[c];
+      continue;
+    }
+    stats->seconds_camera += now() - t0;
+    if (b.depth >= settings.max_camera_bounces || top + 2 > 32) continue;
+    const Vec ns = shading_normal(scene, hit.triangle, hit.u, hit.v);
+    const double cos_i = std::abs(dot(d, ns));
+    Vec reflected;
+    scatter('R', d, ns, 1, &reflected);
+    if (m.kind == MaterialKind::kConductor) {
+      Vec w = b.weight;
+      for (int c = 0; c < 3; ++c) {
+        const double f = m.complex_ior
+                             ? fresnel_conductor(cos_i, m.eta[c] / m.ext_ior, m.k[c] / m.ext_ior)
+                             : 1.0;
+        w[c] *= f * m.specular[c];
+      }
+      stack[top++] = {hit.position, reflected, w, hit.triangle, b.depth + 1};
+      continue;
+    }
+    // Dielectric: eta is the far side's index over the near side's.
+    const bool from_outside = dot(d, ng) < 0;
+    const double n_near = from_outside ? m.ext_ior : m.int_ior;
+    const double n_far = from_outside ? m.int_ior : m.ext_ior;
+    const double f = fresnel_dielectric(cos_i, n_far / n_near);
+    Vec refracted;
+    constexpr double kCutoff = 1e-4;
+    const double strongest = std::max({b.weight.x, b.weight.y, b.weight.z});
+    if (f * strongest > kCutoff)
+      stack[top++] = {hit.position, reflected, b.weight * f, hit.triangle, b.depth + 1};
+    if ((1 - f) * strongest > kCutoff && scatter('T', d, ns, m.int_ior / m.ext_ior, &refracted)) {
+      // Radiance over n^2 is invariant across the interface.
+      const double scale = (1 - f) * (n_near / n_far) * (n_near / n_far);
+      stack[top++] = {hit.position, refracted, b.weight * scale, hit.triangle, b.depth + 1};
+    }
+  }
+  return radiance;
+}
+
+}  // namespace
+
+std::vector<std::string> missing_chains(const Scene& scene) {
+  std::vector<std::string> missing;
+  for (const std::string& chain : scene.chains)
+    if (!find_chain<double>(chain)) missing.push_back(chain);
+  return missing;
+}
+
+Renderer::Renderer(Scene scene, RenderSettings settings)
+    : scene_(std::move(scene)), settings_(settings) {
+  const double t0 = now();
+  validate(scene_);
+  rays_ = std::make_unique<EmbreeScene>(scene_);
+  specular_ = std::make_unique<SpecularSet>(scene_, settings_.dielectric_reflection);
+  seconds_setup_ = now() - t0;
+}
+
+Renderer::~Renderer() = default;
+
+Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* cancel,
+                       std::atomic<long long>* rows_done, RenderStats* stats) const {
+  const PinholeCamera camera(scene_.camera);
+  const RenderContext context{scene_, *rays_, *specular_, scene_.chains};
+  const int width = tile.x1 - tile.x0, height = tile.y1 - tile.y0;
+  if (tile.x0 < 0 || tile.y0 < 0 || width <= 0 || height <= 0 || tile.x1 > camera.width() ||
+      tile.y1 > camera.height())
+    throw SceneError("tile: outside the frame or empty");
+  Image image;
+  image.tile = tile;
+  image.rgb.assign(static_cast<size_t>(width) * height * 3, 0.0f);
+
+  RenderStats total;
+  {
+    // Glints are found once for the whole frame and kept where they land in this tile, so a
+    // tiled render equals a whole one.
+    const double t0 = now();
+    SearchTimers timers;
+    RenderStats local;
+    for (const Splat& s : find_glints(context, camera, &local, &timers)) {
+      if (s.x < tile.x0 || s.x >= tile.x1 || s.y < tile.y0 || s.y >= tile.y1) continue;
+      float* pixel = &image.rgb[3 * (static_cast<size_t>(s.y - tile.y0) * width + s.x - tile.x0)];
+      for (int c = 0; c < 3; ++c) pixel[c] += static_cast<float>(s.value[c]);
+      ++local.glint_paths;
+    }
+    local.seconds_glints = now() - t0;
+    total.add(local);
+  }
+
+  std::atomic<bool> stopped{false};
+  tbb::enumerable_thread_specific<RenderStats> per_thread;
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(tile.y0, tile.y1, 1), [&](const auto& rows) {
+      RenderStats& local = per_thread.local();
+      for (int y = rows.begin(); y < rows.end(); ++y) {
+        if (cancel && cancel->load(std::memory_order_relaxed)) {
+          stopped = true;
+          return;
+        }
+        SearchTimers timers;
+        for (int x = tile.x0; x < tile.x1; ++x) {
+          const Vec l = shade(context, settings_, camera, x, y, &local, &timers);
+          float* pixel = &image.rgb[3 * (static_cast<size_t>(y - tile.y0) * width + x - tile.x0)];
+          for (int c = 0; c < 3; ++c) pixel[c] += static_cast<float>(l[c]);
+          ++local.pixels;
+        }
+        local.seconds_pruning += timers.pruning;
+        local.seconds_solving += timers.solving;
+        local.seconds_validation += timers.validation;
+        if (rows_done) rows_done->fetch_add(1, std::memory_order_relaxed);
+      }
+    });
+  });
+  for (const RenderStats& s : per_thread) total.add(s);
+  image.complete = !stopped;
+  if (stats) stats->add(total);
+  return image;
+}
+
+}  // namespace specpoly::render

@@ -17,10 +17,10 @@ enum class MaterialKind { kDiffuse, kConductor, kDielectric };
 struct Material {
   std::string name;
   MaterialKind kind = MaterialKind::kDiffuse;
-  Vec albedo{0.5, 0.5, 0.5};    // diffuse
-  Vec specular{1, 1, 1};        // conductor and dielectric: a scale on the Fresnel term
-  bool complex_ior = false;     // conductor: false is a perfect mirror (Fresnel 1)
-  Vec eta{0, 0, 0}, k{0, 0, 0};  // conductor: complex index per RGB channel
+  Vec albedo{0.5, 0.5, 0.5};            // diffuse
+  Vec specular{1, 1, 1};                // conductor and dielectric: a scale on the Fresnel term
+  bool complex_ior = false;             // conductor: false is a perfect mirror (Fresnel 1)
+  Vec eta{0, 0, 0}, k{0, 0, 0};         // conductor: complex index per RGB channel
   double int_ior = 1.5, ext_ior = 1.0;  // dielectric: inside (behind the normal), outside
 };
 

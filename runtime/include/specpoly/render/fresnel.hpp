@@ -1,0 +1,33 @@
+// Fresnel reflectance of smooth dielectric and conductor interfaces (unpolarised light).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+
+namespace specpoly::render {
+
+// Reflectance for light arriving at cos_i (> 0) from the side of index n_i onto index n_t,
+// eta = n_t / n_i; 1 beyond the critical angle.
+inline double fresnel_dielectric(double cos_i, double eta) {
+  cos_i = std::clamp(cos_i, 0.0, 1.0);
+  const double sin2_t = (1 - cos_i * cos_i) / (eta * eta);
+  if (sin2_t >= 1) return 1;
+  const double cos_t = std::sqrt(1 - sin2_t);
+  const double rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+  const double rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+  return 0.5 * (rs * rs + rp * rp);
+}
+
+// Reflectance of a conductor of complex index eta + i k, from a medium of index 1.
+inline double fresnel_conductor(double cos_i, double eta, double k) {
+  cos_i = std::clamp(cos_i, 0.0, 1.0);
+  const std::complex<double> n(eta, k);
+  const std::complex<double> sin2_t = (1 - cos_i * cos_i) / (n * n);
+  const std::complex<double> cos_t = std::sqrt(1.0 - sin2_t);
+  const std::complex<double> rs = (cos_i - n * cos_t) / (cos_i + n * cos_t);
+  const std::complex<double> rp = (n * cos_i - cos_t) / (n * cos_i + cos_t);
+  return 0.5 * (std::norm(rs) + std::norm(rp));
+}
+
+}  // namespace specpoly::render

@@ -1,0 +1,46 @@
+// Every valid specular path of one chain type between two points: pruning-hierarchy traversal,
+// the exact solver on each surviving tuple, then sides, visibility and deduplication.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "specpoly/render/cone_tree.hpp"
+#include "specpoly/render/embree_scene.hpp"
+#include "specpoly/render/path_measure.hpp"
+#include "specpoly/render/render_stats.hpp"
+
+namespace specpoly::render {
+
+// The scene's specular triangles, one hierarchy per law letter.
+class SpecularSet {
+ public:
+  // dielectric_reflection: dielectric triangles also hold R vertices.
+  SpecularSet(const Scene& scene, bool dielectric_reflection);
+  const ConeTree* tree(char letter) const;  // nullptr if no triangle holds that law
+  // Number of candidate tuples of a chain (the product of the letters' triangle counts).
+  long long tuple_count(const std::string& letters) const;
+
+ private:
+  std::unique_ptr<ConeTree> reflecting_, refracting_;
+};
+
+struct FoundPath {
+  SpecularPath path;
+  Vec throughput;  // Fresnel product per channel
+};
+
+struct SearchTimers {
+  double pruning = 0, solving = 0, validation = 0;
+};
+
+// Paths light -> chain `letters` -> end, where end lies on triangle end_triangle (-1: none, as
+// for the camera). A path through a shared edge or vertex is returned once.
+std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
+                                  const SpecularSet& set, const std::string& letters,
+                                  const Vec& light, const Vec& end, int end_triangle,
+                                  ChainCounts* counts, SearchTimers* timers);
+
+}  // namespace specpoly::render

@@ -1,0 +1,134 @@
+#include "specpoly/render/path_search.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "specpoly/solver.hpp"
+
+namespace specpoly::render {
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::unique_ptr<ConeTree> build_tree(const Scene& scene, bool conductors, bool dielectrics) {
+  std::vector<ConeTriangle> triangles;
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const Material& m = scene.materials[scene.material_of[t]];
+    const bool take = (conductors && m.kind == MaterialKind::kConductor) ||
+                      (dielectrics && m.kind == MaterialKind::kDielectric);
+    if (!take) continue;
+    ConeTriangle c;
+    for (int i = 0; i < 3; ++i) {
+      c.p[i] = scene.positions[scene.triangles[t][i]];
+      c.n[i] = scene.normals[scene.triangles[t][i]];
+    }
+    c.eta = m.kind == MaterialKind::kDielectric ? m.int_ior / m.ext_ior : 1.0;
+    c.id = static_cast<int>(t);
+    triangles.push_back(c);
+  }
+  if (triangles.empty()) return nullptr;
+  return std::make_unique<ConeTree>(std::move(triangles));
+}
+
+bool same_path(const SpecularPath& a, const SpecularPath& b, double tolerance) {
+  for (size_t i = 0; i < a.vertices.size(); ++i)
+    if (length(a.vertices[i] - b.vertices[i]) > tolerance) return false;
+  return true;
+}
+
+}  // namespace
+
+SpecularSet::SpecularSet(const Scene& scene, bool dielectric_reflection)
+    : reflecting_(build_tree(scene, true, dielectric_reflection)),
+      refracting_(build_tree(scene, false, true)) {}
+
+const ConeTree* SpecularSet::tree(char letter) const {
+  return letter == 'R' ? reflecting_.get() : refracting_.get();
+}
+
+long long SpecularSet::tuple_count(const std::string& letters) const {
+  long long count = 1;
+  for (char letter : letters) {
+    const ConeTree* t = tree(letter);
+    count *= t ? static_cast<long long>(t->size()) : 0;
+  }
+  return count;
+}
+
+std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
+                                  const SpecularSet& set, const std::string& letters,
+                                  const Vec& light, const Vec& end, int end_triangle,
+                                  ChainCounts* counts, SearchTimers* timers) {
+  std::vector<FoundPath> found;
+  std::vector<const ConeTree*> trees;
+  for (char letter : letters) {
+    trees.push_back(set.tree(letter));
+    if (!trees.back()) return found;
+  }
+  counts->tuples_all += set.tuple_count(letters);
+  const int k = static_cast<int>(letters.size());
+  Query query;
+  query.chain = letters;
+  query.start = light;
+  query.end = end;
+  query.triangles.resize(k);
+  query.eta.assign(k, 1.0);
+  double solving = 0, validation = 0;
+  const double start = now();
+  TraversalStats traversal;
+  tuples(
+      trees, letters, light, end,
+      [&](const int* ids) {
+        const double t0 = now();
+        for (int i = 0; i < k; ++i) {
+          for (int c = 0; c < 3; ++c) {
+            query.triangles[i].p[c] = scene.positions[scene.triangles[ids[i]][c]];
+            query.triangles[i].n[c] = scene.normals[scene.triangles[ids[i]][c]];
+          }
+          if (letters[i] == 'T') query.eta[i] = index_ratio(scene, ids[i]);
+        }
+        ++counts->tuples_solved;
+        Result result;
+        try {
+          result = solve(query, Precision::kDouble);
+        } catch (const QueryError&) {
+          // A tuple the solver cannot take (say, a triangle degenerate in double) has no path.
+        }
+        const double t1 = now();
+        solving += t1 - t0;
+        counts->paths_found += static_cast<long long>(result.paths.size());
+        for (const Path& p : result.paths) {
+          FoundPath f;
+          f.path.letters = letters;
+          f.path.triangles.assign(ids, ids + k);
+          for (const PathVertex& v : p.vertices) {
+            f.path.vertices.push_back(v.position);
+            f.path.u.push_back(v.u);
+            f.path.v.push_back(v.v);
+          }
+          bool duplicate = false;
+          for (const FoundPath& g : found) duplicate |= same_path(g.path, f.path, rays.epsilon());
+          if (duplicate) continue;
+          if (!path_throughput(scene, light, f.path, end, &f.throughput)) continue;
+          bool visible = rays.visible(light, f.path.vertices[0], -1, ids[0]);
+          for (int i = 0; visible && i + 1 < k; ++i)
+            visible = rays.visible(f.path.vertices[i], f.path.vertices[i + 1], ids[i], ids[i + 1]);
+          if (visible)
+            visible = rays.visible(f.path.vertices[k - 1], end, ids[k - 1], end_triangle);
+          if (visible) found.push_back(std::move(f));
+        }
+        validation += now() - t1;
+      },
+      &traversal);
+  counts->tuples_tested += traversal.tuples_tested + traversal.tuples_culled_leaf;
+  counts->paths_valid += static_cast<long long>(found.size());
+  timers->solving += solving;
+  timers->validation += validation;
+  timers->pruning += now() - start - solving - validation;
+  return found;
+}
+
+}  // namespace specpoly::render
