@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "specpoly/render/photon_reference.hpp"
 #include "specpoly/render/renderer.hpp"
 
 namespace py = pybind11;
@@ -180,22 +181,59 @@ py::dict render(const Renderer& renderer, py::object tile_arg, int threads, py::
   return out;
 }
 
+py::dict render_reference(Renderer& renderer, long long photons, double radius, double light_radius,
+                          int samples, std::uint64_t seed, bool dielectric_reflection, int threads,
+                          py::object progress) {
+  if (photons <= 0) throw SceneError("photons: must be positive");
+  if (radius < 0 || light_radius < 0 || samples < 1)
+    throw SceneError("radius, light_radius and samples: must be positive");
+  PhotonSettings settings;
+  settings.photons = photons;
+  settings.radius = radius;
+  settings.seed = seed;
+  settings.dielectric_reflection = dielectric_reflection;
+  std::unique_ptr<PhotonMap> map;
+  {
+    py::gil_scoped_release release;
+    map = std::make_unique<PhotonMap>(renderer.scene(), renderer.rays(), renderer.scene().chains,
+                                      settings, threads);
+  }
+  renderer.set_reference(map.get(), light_radius, samples);
+  py::dict out;
+  try {
+    out = render(renderer, py::none(), threads, progress);
+  } catch (...) {
+    renderer.set_reference(nullptr, 0, 1);
+    throw;
+  }
+  renderer.set_reference(nullptr, 0, 1);
+  out["photons_stored"] = map->stored();
+  out["photon_radius"] = map->radius();
+  return out;
+}
+
 }  // namespace
 
 void bind_render(py::module_& m) {
   py::register_exception<SceneError>(m, "SceneError", PyExc_ValueError);
   py::class_<Renderer>(m, "Renderer")
-      .def(py::init([](const py::dict& scene, bool dielectric_reflection, int max_bounces) {
-             RenderSettings settings;
-             settings.dielectric_reflection = dielectric_reflection;
-             settings.max_camera_bounces = max_bounces;
-             return std::make_unique<Renderer>(to_scene(scene), settings);
-           }),
+      .def(py::init(
+               [](const py::dict& scene, bool dielectric_reflection, int max_bounces, bool prune) {
+                 RenderSettings settings;
+                 settings.prune = prune;
+                 settings.dielectric_reflection = dielectric_reflection;
+                 settings.max_camera_bounces = max_bounces;
+                 return std::make_unique<Renderer>(to_scene(scene), settings);
+               }),
            py::arg("scene"), py::arg("dielectric_reflection") = false,
-           py::arg("max_camera_bounces") = 6)
+           py::arg("max_camera_bounces") = 6, py::arg("prune") = true)
       .def_property_readonly("seconds_setup", &Renderer::seconds_setup)
       .def_property_readonly("chains", [](const Renderer& r) { return r.scene().chains; })
       .def("render", &render, py::arg("tile") = py::none(), py::arg("threads") = 0,
+           py::arg("progress") = py::none())
+      .def("render_reference", &render_reference, py::arg("photons"), py::arg("radius") = 0.0,
+           py::arg("light_radius") = 0.0, py::arg("samples") = 1, py::arg("seed") = 1,
+           py::arg("dielectric_reflection") = false, py::arg("threads") = 0,
            py::arg("progress") = py::none());
   m.def(
       "missing_chains",

@@ -41,9 +41,37 @@ bool same_path(const SpecularPath& a, const SpecularPath& b, double tolerance) {
 
 }  // namespace
 
-SpecularSet::SpecularSet(const Scene& scene, bool dielectric_reflection)
+SpecularSet::SpecularSet(const Scene& scene, bool dielectric_reflection, bool prune)
     : reflecting_(build_tree(scene, true, dielectric_reflection)),
-      refracting_(build_tree(scene, false, true)) {}
+      refracting_(build_tree(scene, false, true)),
+      prune_(prune) {}
+
+void SpecularSet::enumerate(const std::string& letters, const Vec& a, const Vec& b,
+                            const std::function<void(const int* ids)>& visit,
+                            TraversalStats* stats) const {
+  std::vector<const ConeTree*> trees;
+  for (char letter : letters) trees.push_back(tree(letter));
+  if (prune_) {
+    tuples(trees, letters, a, b, visit, stats);
+    return;
+  }
+  // Every tuple, odometer order; consecutive vertices on one flat triangle are impossible.
+  const int k = static_cast<int>(letters.size());
+  std::vector<size_t> index(k, 0);
+  std::vector<int> ids(k);
+  while (true) {
+    bool repeats = false;
+    for (int i = 0; i < k; ++i) {
+      ids[i] = trees[i]->triangle(index[i]).id;
+      repeats |= i > 0 && ids[i] == ids[i - 1];
+    }
+    ++stats->tuples_tested;
+    if (!repeats) visit(ids.data());
+    int i = k - 1;
+    while (i >= 0 && ++index[i] == trees[i]->size()) index[i--] = 0;
+    if (i < 0) return;
+  }
+}
 
 const ConeTree* SpecularSet::tree(char letter) const {
   return letter == 'R' ? reflecting_.get() : refracting_.get();
@@ -79,8 +107,8 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
   double solving = 0, validation = 0;
   const double start = now();
   TraversalStats traversal;
-  tuples(
-      trees, letters, light, end,
+  set.enumerate(
+      letters, light, end,
       [&](const int* ids) {
         const double t0 = now();
         for (int i = 0; i < k; ++i) {

@@ -14,6 +14,7 @@
 #include "specpoly/render/caustics.hpp"
 #include "specpoly/render/fresnel.hpp"
 #include "specpoly/render/glints.hpp"
+#include "specpoly/render/photon_reference.hpp"
 
 namespace specpoly::render {
 
@@ -79,21 +80,62 @@ void validate(const Scene& s) {
 struct Branch {
   Vec origin, direction, weight;
   int skip, depth;
+  char letters[8];  // specular letters so far, camera first
 };
+
+Branch extend(const Branch& b, const Vec& origin, const Vec& direction, const Vec& weight,
+              int triangle, char letter) {
+  Branch next{origin, direction, weight, triangle, b.depth + 1, {}};
+  std::copy(b.letters, b.letters + 8, next.letters);
+  if (b.depth < 7) next.letters[b.depth] = letter;
+  return next;
+}
+
+// Distance along unit d from o to the sphere (c, r), or infinity.
+double sphere_hit(const Vec& o, const Vec& d, const Vec& c, double r) {
+  const Vec oc = o - c;
+  const double b = dot(oc, d), q = dot(oc, oc) - r * r;
+  const double disc = b * b - q;
+  if (disc < 0) return INFINITY;
+  const double t = -b - std::sqrt(disc);
+  return t > 0 ? t : INFINITY;
+}
+
+// Reference glints: radiance of the light spheres a specular camera branch runs into, when the
+// light-first letters of the branch form one of the scene's chains.
+Vec sphere_lights(const RenderContext& context, double radius, const Branch& b, double t_hit) {
+  Vec total{0, 0, 0};
+  if (b.depth == 0 || b.depth > 7) return total;
+  std::string word(b.letters, b.letters + b.depth);
+  std::reverse(word.begin(), word.end());
+  if (std::find(context.chains.begin(), context.chains.end(), word) == context.chains.end())
+    return total;
+  const Vec d = normalize(b.direction);
+  for (const PointLight& light : context.scene.lights) {
+    if (sphere_hit(b.origin, d, light.position, radius) >= t_hit) continue;
+    total = total + light.intensity * (1 / (M_PI * radius * radius));
+  }
+  return total;
+}
 
 // Radiance through one pixel centre: the camera ray split deterministically at specular surfaces
 // (both branches of a dielectric), ending at diffuse points lit directly and through caustics.
 Vec shade(const RenderContext& context, const RenderSettings& settings, const PinholeCamera& camera,
-          int px, int py, RenderStats* stats, SearchTimers* timers) {
+          double px, double py, RenderStats* stats, SearchTimers* timers) {
   const Scene& scene = context.scene;
   Vec radiance{0, 0, 0};
   Branch stack[32];
   int top = 0;
-  stack[top++] = {camera.origin(), camera.direction(px + 0.5, py + 0.5), {1, 1, 1}, -1, 0};
+  stack[top++] = {camera.origin(), camera.direction(px, py), {1, 1, 1}, -1, 0, {}};
   while (top > 0) {
     const Branch b = stack[--top];
     const double t0 = now();
     const Hit hit = context.rays.intersect(b.origin, b.direction, b.skip);
+    if (settings.light_radius > 0) {
+      const Vec e = sphere_lights(context, settings.light_radius, b,
+                                  hit.triangle < 0 ? INFINITY : hit.t / length(b.direction));
+      for (int c = 0; c < 3; ++c) radiance[c] += b.weight[c] * e[c];
+    }
     if (hit.triangle < 0) {
       stats->seconds_camera += now() - t0;
       continue;
@@ -106,8 +148,11 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
       Vec irradiance = direct_irradiance(context, hit.position, facing, hit.triangle);
       stats->seconds_camera += now() - t0;
       ++stats->shading_points;
-      irradiance = irradiance +
-                   caustic_irradiance(context, hit.position, facing, hit.triangle, stats, timers);
+      irradiance =
+          irradiance +
+          (settings.photons
+               ? settings.photons->irradiance(hit.position, facing, hit.triangle)
+               : caustic_irradiance(context, hit.position, facing, hit.triangle, stats, timers));
       for (int c = 0; c < 3; ++c) radiance[c] += b.weight[c] * m.albedo[c] / M_PI * irradiance[c];
       continue;
     }
@@ -125,7 +170,7 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
                              : 1.0;
         w[c] *= f * m.specular[c];
       }
-      stack[top++] = {hit.position, reflected, w, hit.triangle, b.depth + 1};
+      stack[top++] = extend(b, hit.position, reflected, w, hit.triangle, 'R');
       continue;
     }
     // Dielectric: eta is the far side's index over the near side's.
@@ -137,11 +182,11 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
     constexpr double kCutoff = 1e-4;
     const double strongest = std::max({b.weight.x, b.weight.y, b.weight.z});
     if (f * strongest > kCutoff)
-      stack[top++] = {hit.position, reflected, b.weight * f, hit.triangle, b.depth + 1};
+      stack[top++] = extend(b, hit.position, reflected, b.weight * f, hit.triangle, 'R');
     if ((1 - f) * strongest > kCutoff && scatter('T', d, ns, m.int_ior / m.ext_ior, &refracted)) {
       // Radiance over n^2 is invariant across the interface.
       const double scale = (1 - f) * (n_near / n_far) * (n_near / n_far);
-      stack[top++] = {hit.position, refracted, b.weight * scale, hit.triangle, b.depth + 1};
+      stack[top++] = extend(b, hit.position, refracted, b.weight * scale, hit.triangle, 'T');
     }
   }
   return radiance;
@@ -161,11 +206,18 @@ Renderer::Renderer(Scene scene, RenderSettings settings)
   const double t0 = now();
   validate(scene_);
   rays_ = std::make_unique<EmbreeScene>(scene_);
-  specular_ = std::make_unique<SpecularSet>(scene_, settings_.dielectric_reflection);
+  specular_ =
+      std::make_unique<SpecularSet>(scene_, settings_.dielectric_reflection, settings_.prune);
   seconds_setup_ = now() - t0;
 }
 
 Renderer::~Renderer() = default;
+
+void Renderer::set_reference(const PhotonMap* photons, double light_radius, int samples) {
+  settings_.photons = photons;
+  settings_.light_radius = light_radius;
+  settings_.samples = std::max(1, samples);
+}
 
 Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* cancel,
                        std::atomic<long long>* rows_done, RenderStats* stats) const {
@@ -180,7 +232,7 @@ Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* c
   image.rgb.assign(static_cast<size_t>(width) * height * 3, 0.0f);
 
   RenderStats total;
-  {
+  if (settings_.light_radius <= 0) {
     // Glints are found once for the whole frame and kept where they land in this tile, so a
     // tiled render equals a whole one.
     const double t0 = now();
@@ -208,8 +260,13 @@ Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* c
           return;
         }
         SearchTimers timers;
+        const int n = settings_.samples;
         for (int x = tile.x0; x < tile.x1; ++x) {
-          const Vec l = shade(context, settings_, camera, x, y, &local, &timers);
+          Vec l{0, 0, 0};
+          for (int i = 0; i < n * n; ++i) {
+            const double sx = x + (i % n + 0.5) / n, sy = y + (i / n + 0.5) / n;
+            l = l + shade(context, settings_, camera, sx, sy, &local, &timers) * (1.0 / (n * n));
+          }
           float* pixel = &image.rgb[3 * (static_cast<size_t>(y - tile.y0) * width + x - tile.x0)];
           for (int c = 0; c < 3; ++c) pixel[c] += static_cast<float>(l[c]);
           ++local.pixels;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,14 +18,19 @@ namespace specpoly::render {
 // The scene's specular triangles, one hierarchy per law letter.
 class SpecularSet {
  public:
-  // dielectric_reflection: dielectric triangles also hold R vertices.
-  SpecularSet(const Scene& scene, bool dielectric_reflection);
+  // dielectric_reflection: dielectric triangles also hold R vertices. prune false: every tuple
+  // goes to the solver (the brute force that the hierarchy must agree with).
+  SpecularSet(const Scene& scene, bool dielectric_reflection, bool prune = true);
   const ConeTree* tree(char letter) const;  // nullptr if no triangle holds that law
   // Number of candidate tuples of a chain (the product of the letters' triangle counts).
   long long tuple_count(const std::string& letters) const;
+  // Tuples of a chain that may hold a path a -> ... -> b (all of them without pruning).
+  void enumerate(const std::string& letters, const Vec& a, const Vec& b,
+                 const std::function<void(const int* ids)>& visit, TraversalStats* stats) const;
 
  private:
   std::unique_ptr<ConeTree> reflecting_, refracting_;
+  bool prune_;
 };
 
 struct FoundPath {

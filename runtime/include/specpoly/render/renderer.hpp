@@ -25,9 +25,18 @@ struct Image {
   bool complete = true;    // false when cancelled part-way: unfinished rows stay black
 };
 
+class PhotonMap;
+
 struct RenderSettings {
   bool dielectric_reflection = false;  // dielectrics also hold R vertices in caustic chains
   int max_camera_bounces = 6;          // specular continuation depth of camera rays
+  int samples = 1;                     // per pixel: samples x samples stratified positions
+  bool prune = true;                   // false: brute force over every tuple
+  // Reference mode, for checking the deterministic estimators. photons: caustics by density
+  // estimation instead of the solver. light_radius > 0: glints from spheres of that radius (same
+  // power) hit by camera rays instead of splatted paths.
+  const PhotonMap* photons = nullptr;
+  double light_radius = 0;
 };
 
 // Thrown for a scene the renderer cannot take; the message names the field.
@@ -42,6 +51,11 @@ std::vector<std::string> missing_chains(const Scene& scene);
 class Renderer {
  public:
   Renderer(Scene scene, RenderSettings settings);
+
+  // Switches to (or, with nullptr and 0, back from) the reference estimators; photons must
+  // outlive the renders.
+  void set_reference(const PhotonMap* photons, double light_radius, int samples);
+  const EmbreeScene& rays() const { return *rays_; }
   ~Renderer();
 
   // Renders a tile with `threads` threads (0: all cores). rows_done counts finished rows so that
