@@ -8,7 +8,7 @@ JOBS ?= $(shell nproc)
 STAMP := $(VENV)/.requirements.stamp
 CHAINS ?= R,T,RR,RT,TR,TT,RRR
 
-.PHONY: all bootstrap generate build test test-cpp test-py demo bench tradeoff stability lint format clean
+.PHONY: all bootstrap generate build test test-cpp test-py demo bench tradeoff stability gallery reference lint format clean
 
 all: build
 
@@ -32,7 +32,17 @@ test: build
 	$(PY) -m pytest -q
 
 demo: build
-	$(SPECPOLY) demo
+	$(SPECPOLY) render pool -o $(BUILD)/demo/pool
+
+gallery: build
+	$(SPECPOLY) gallery --out docs/gallery --markdown docs/rendering.md
+
+# Brute-force references for a caustic scene (photons) and the glint scene (sphere lights).
+reference: build
+	$(SPECPOLY) reference pool -o docs/gallery/reference-pool --width 256 --height 256 \
+		--photons 30000000 --samples 2
+	$(SPECPOLY) reference glints -o docs/gallery/reference-glints --width 128 --height 128 \
+		--light-radius 0.04 --samples 48 --block 32
 
 bench: build
 	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --settings --markdown docs/benchmarks.md

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -43,3 +44,20 @@ def physical(case, positions, law: float, plane: float, inside: float) -> tuple[
     from specpoly.physics import check_case
 
     return check_case(case, positions, law, plane, inside)
+
+
+def grid(z: float, half: float, cells: int, up: bool, material: str):
+    """A flat square mesh in the plane z, normals up or down, for closed-form render checks."""
+    from specpoly.scene.model import Mesh
+
+    xs = np.linspace(-half, half, cells + 1)
+    x, y = np.meshgrid(xs, xs)
+    positions = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], axis=1)
+    normals = np.tile([0.0, 0.0, 1.0 if up else -1.0], (len(positions), 1))
+    triangles = []
+    for j in range(cells):
+        for i in range(cells):
+            a = j * (cells + 1) + i
+            b, c, d = a + 1, a + cells + 1, a + cells + 2
+            triangles += [[a, b, d], [a, d, c]] if up else [[a, d, b], [a, c, d]]
+    return Mesh(positions, normals, np.array(triangles, np.int32), material)

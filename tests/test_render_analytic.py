@@ -7,29 +7,16 @@ cylindrical coordinates) and an independent pinhole model, not from the renderer
 import numpy as np
 import pytest
 
+from conftest import grid
 from specpoly import runtime
 from specpoly.render import render
-from specpoly.scene.model import Camera, Material, Mesh, PointLight, Scene
+from specpoly.scene.model import Camera, Material, PointLight, Scene
 
 pytestmark = pytest.mark.skipif(
     not hasattr(runtime.load(), "Renderer"), reason="runtime built without the renderer"
 )
 
 TOLERANCE = 0.01  # the bound; the renderer is exact to ~1e-7 here
-
-
-def grid(z: float, half: float, cells: int, up: bool, material: str) -> Mesh:
-    xs = np.linspace(-half, half, cells + 1)
-    x, y = np.meshgrid(xs, xs)
-    positions = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], axis=1)
-    normals = np.tile([0.0, 0.0, 1.0 if up else -1.0], (len(positions), 1))
-    triangles = []
-    for j in range(cells):
-        for i in range(cells):
-            a = j * (cells + 1) + i
-            b, c, d = a + 1, a + cells + 1, a + cells + 2
-            triangles += [[a, b, d], [a, d, c]] if up else [[a, d, b], [a, c, d]]
-    return Mesh(positions, normals, np.array(triangles, np.int32), material)
 
 
 def pixel_rays(camera: Camera) -> np.ndarray:

@@ -5,9 +5,9 @@ solid angle)."""
 import numpy as np
 import pytest
 
+from conftest import grid
 from specpoly.render import render
 from specpoly.scene.model import Camera, Material, PointLight, Scene
-from test_render_analytic import grid
 
 INTENSITY, REFLECTANCE = 5.0, 0.8
 

@@ -16,6 +16,10 @@ from .chain import Chain, ChainError
 from .derivation import UnsupportedChain
 from .generate import DEFAULT_CHAINS, generate
 from .query import QueryError, load_queries
+from .scene import BUILTIN_SCENES, load_scene
+from .scene.chains import required_chains as scene_chains
+from .scene.errors import SceneError
+from .scene.model import Scene
 from .solve import solve
 
 REPO = Path(__file__).resolve().parents[2]
@@ -42,6 +46,9 @@ def cmd_generate(args: argparse.Namespace) -> int:
     """Writes the kernels of the requested chains."""
     console = Console(stderr=True)
     chains = _chains(args.chains)
+    if args.scene:
+        chains = _chains(",".join(scene_chains(_load_scene(args.scene))))
+        console.print(f"{args.scene}: generating chain types {', '.join(map(str, chains))}")
     try:
         reports = generate(chains, Path(args.out), console)
     except UnsupportedChain as error:
@@ -52,7 +59,19 @@ def cmd_generate(args: argparse.Namespace) -> int:
     for r in reports:
         table.add_row(r.chain, f"{r.seconds:.2f}", str(r.flops), str(r.bytes))
     console.print(table)
+    if args.scene and not args.no_build:
+        _build(console)
     return 0
+
+
+def _build(console: Console) -> None:
+    """Rebuilds the runtime so that it holds exactly the kernels just generated."""
+    import subprocess
+
+    console.print("building the runtime (make build)")
+    done = subprocess.run(["make", "-C", str(REPO), "build"], check=False)
+    if done.returncode != 0:
+        raise CliError("make build failed after generating the scene's kernels")
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
@@ -254,6 +273,89 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load_scene(name: str) -> Scene:
+    try:
+        return load_scene(name)
+    except SceneError as error:
+        raise CliError(str(error)) from None
+
+
+def _resized(scene: Scene, width: int | None, height: int | None) -> Scene:
+    if width is None and height is None:
+        return scene
+    if (width is not None and width <= 0) or (height is not None and height <= 0):
+        raise CliError("--width/--height: must be positive")
+    return scene.with_resolution(width or scene.camera.width, height or scene.camera.height)
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    """Renders a scene into PREFIX.exr, PREFIX.png and PREFIX.json."""
+    from .render import RenderError, render, write_outputs
+
+    scene = _load_scene(args.scene)
+    scene = _resized(scene, args.width, args.height)
+    console = _console(stderr=True)
+    for warning in scene.warnings:
+        console.print(f"[yellow]warning:[/] {warning}")
+    if args.threads is not None and args.threads <= 0:
+        raise CliError("--threads: must be positive")
+    console.print(f"{scene.name}: chain types {', '.join(scene_chains(scene))}")
+    try:
+        result = render(scene, args.scene, args.threads or 0, None if args.quiet else console)
+    except RenderError as error:
+        raise CliError(str(error)) from None
+    paths = write_outputs(Path(args.output), result, args.exposure)
+    s = result.stats
+    console.print(
+        f"{s['seconds']:.1f} s, tuples {s['tuples_all']} -> tested {s['tuples_tested']} -> "
+        f"solved {s['tuples_solved']} (ratio {s['pruning_ratio']:.2e}), "
+        f"valid paths {s['paths_valid']}; wrote {', '.join(str(p) for p in paths)}"
+    )
+    if result.interrupted:
+        console.print("[yellow]interrupted:[/] wrote the rows finished so far")
+        return 130
+    return 0
+
+
+def cmd_reference(args: argparse.Namespace) -> int:
+    """Compares the deterministic image with the brute-force references, region by region."""
+    from .reference import ReferenceSettings, compare, write_comparison
+    from .render import RenderError
+
+    scene = _load_scene(args.scene)
+    scene = _resized(scene, args.width, args.height)
+    if args.photons <= 0 or args.samples <= 0 or args.block <= 0:
+        raise CliError("--photons, --samples and --block: must be positive")
+    settings = ReferenceSettings(
+        photons=args.photons,
+        radius=args.radius,
+        light_radius=args.light_radius,
+        samples=args.samples,
+        block=args.block,
+    )
+    console = _console(stderr=True)
+    try:
+        result = compare(scene, args.scene, settings, args.threads or 0, console)
+    except RenderError as error:
+        raise CliError(str(error)) from None
+    paths = write_comparison(Path(args.output), result)
+    s = result["summary"]
+    console.print(
+        f"{s['regions']} regions: median error {100 * s['median_region_error']:.2f}%, "
+        f"max {100 * s['max_region_error']:.2f}%, total ratio {s['total_ratio']:.4f}; "
+        f"wrote {', '.join(str(p) for p in paths)}"
+    )
+    return 0
+
+
+def cmd_gallery(args: argparse.Namespace) -> int:
+    """Renders every built-in scene and records the figures."""
+    from .gallery import run_gallery
+
+    run_gallery(Path(args.out), Path(args.markdown) if args.markdown else None, _console(True))
+    return 0
+
+
 def cmd_demo(_: argparse.Namespace) -> int:
     """Solves the built-in example queries and prints their paths."""
     from .demo import run_demo
@@ -270,6 +372,8 @@ def parser() -> argparse.ArgumentParser:
     g = sub.add_parser("generate", help="derive chains and write C++ kernels")
     g.add_argument("--chains", default=",".join(DEFAULT_CHAINS))
     g.add_argument("--out", default=str(REPO / "generated"))
+    g.add_argument("--scene", help="generate only the chain types this scene needs, then build")
+    g.add_argument("--no-build", action="store_true", help="with --scene: do not run make build")
     g.set_defaults(func=cmd_generate)
 
     s = sub.add_parser("solve", help="solve a JSON query file (or - for stdin)")
@@ -307,6 +411,34 @@ def parser() -> argparse.ArgumentParser:
         help="score the default solver on the extreme-geometry classes (--tuples per class)",
     )
     b.set_defaults(func=cmd_bench)
+
+    r = sub.add_parser("render", help="render a scene (built-in name, .json or .xml)")
+    r.add_argument("scene", help=f"one of {', '.join(BUILTIN_SCENES)}, or a .json / .xml file")
+    r.add_argument("-o", "--output", required=True, help="PREFIX of PREFIX.exr/.png/.json")
+    r.add_argument("--width", type=int)
+    r.add_argument("--height", type=int)
+    r.add_argument("--threads", type=int, help="default: all cores")
+    r.add_argument("--exposure", type=float, help="PNG exposure (default: automatic)")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=cmd_render)
+
+    f = sub.add_parser("reference", help="check a render against brute-force references")
+    f.add_argument("scene")
+    f.add_argument("-o", "--output", required=True, help="PREFIX of the comparison files")
+    f.add_argument("--width", type=int)
+    f.add_argument("--height", type=int)
+    f.add_argument("--threads", type=int)
+    f.add_argument("--photons", type=int, default=4_000_000, help="per light")
+    f.add_argument("--radius", type=float, default=0.0, help="photon radius (0: automatic)")
+    f.add_argument("--light-radius", type=float, default=0.0, help="glints: sphere lights")
+    f.add_argument("--samples", type=int, default=1, help="per pixel and axis, both images")
+    f.add_argument("--block", type=int, default=16, help="region size in pixels")
+    f.set_defaults(func=cmd_reference)
+
+    y = sub.add_parser("gallery", help="render every built-in scene, record times per phase")
+    y.add_argument("--out", default="docs/gallery")
+    y.add_argument("--markdown", help="update the gallery section of this markdown file")
+    y.set_defaults(func=cmd_gallery)
 
     d = sub.add_parser("demo", help="solve the built-in example queries")
     d.set_defaults(func=cmd_demo)

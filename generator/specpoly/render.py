@@ -94,8 +94,10 @@ def render(
     s = out["stats"]
     chains = list(renderer.chains)
     caustics, glints = s["caustics"], s["glints"]
-    totals = _totals({**{f"caustic {k}": v for k, v in caustics.items()}}
-                     | {f"glint {k}": v for k, v in glints.items()})
+    totals = _totals(
+        {**{f"caustic {k}": v for k, v in caustics.items()}}
+        | {f"glint {k}": v for k, v in glints.items()}
+    )
     stats: dict[str, Any] = {
         "scene": scene.name,
         "width": camera.width,

@@ -198,15 +198,16 @@ py::dict render_reference(Renderer& renderer, long long photons, double radius, 
     map = std::make_unique<PhotonMap>(renderer.scene(), renderer.rays(), renderer.scene().chains,
                                       settings, threads);
   }
+  const int before = renderer.samples();
   renderer.set_reference(map.get(), light_radius, samples);
   py::dict out;
   try {
     out = render(renderer, py::none(), threads, progress);
   } catch (...) {
-    renderer.set_reference(nullptr, 0, 1);
+    renderer.set_reference(nullptr, 0, before);
     throw;
   }
-  renderer.set_reference(nullptr, 0, 1);
+  renderer.set_reference(nullptr, 0, before);
   out["photons_stored"] = map->stored();
   out["photon_radius"] = map->radius();
   return out;
@@ -217,16 +218,19 @@ py::dict render_reference(Renderer& renderer, long long photons, double radius, 
 void bind_render(py::module_& m) {
   py::register_exception<SceneError>(m, "SceneError", PyExc_ValueError);
   py::class_<Renderer>(m, "Renderer")
-      .def(py::init(
-               [](const py::dict& scene, bool dielectric_reflection, int max_bounces, bool prune) {
-                 RenderSettings settings;
-                 settings.prune = prune;
-                 settings.dielectric_reflection = dielectric_reflection;
-                 settings.max_camera_bounces = max_bounces;
-                 return std::make_unique<Renderer>(to_scene(scene), settings);
-               }),
+      .def(py::init([](const py::dict& scene, bool dielectric_reflection, int max_bounces,
+                       bool prune, bool direct_light, int samples) {
+             RenderSettings settings;
+             settings.samples = std::max(1, samples);
+             settings.prune = prune;
+             settings.direct_light = direct_light;
+             settings.dielectric_reflection = dielectric_reflection;
+             settings.max_camera_bounces = max_bounces;
+             return std::make_unique<Renderer>(to_scene(scene), settings);
+           }),
            py::arg("scene"), py::arg("dielectric_reflection") = false,
-           py::arg("max_camera_bounces") = 6, py::arg("prune") = true)
+           py::arg("max_camera_bounces") = 6, py::arg("prune") = true,
+           py::arg("direct_light") = true, py::arg("samples") = 1)
       .def_property_readonly("seconds_setup", &Renderer::seconds_setup)
       .def_property_readonly("chains", [](const Renderer& r) { return r.scene().chains; })
       .def("render", &render, py::arg("tile") = py::none(), py::arg("threads") = 0,

@@ -145,7 +145,9 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
     const Vec ng = geometric_normal(scene, hit.triangle);
     if (m.kind == MaterialKind::kDiffuse) {
       const Vec facing = dot(ng, d) < 0 ? ng : -ng;
-      Vec irradiance = direct_irradiance(context, hit.position, facing, hit.triangle);
+      Vec irradiance = settings.direct_light
+                           ? direct_irradiance(context, hit.position, facing, hit.triangle)
+                           : Vec{0, 0, 0};
       stats->seconds_camera += now() - t0;
       ++stats->shading_points;
       irradiance =
@@ -216,7 +218,7 @@ Renderer::~Renderer() = default;
 void Renderer::set_reference(const PhotonMap* photons, double light_radius, int samples) {
   settings_.photons = photons;
   settings_.light_radius = light_radius;
-  settings_.samples = std::max(1, samples);
+  if (samples > 0) settings_.samples = samples;
 }
 
 Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* cancel,

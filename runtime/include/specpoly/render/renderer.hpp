@@ -32,6 +32,7 @@ struct RenderSettings {
   int max_camera_bounces = 6;          // specular continuation depth of camera rays
   int samples = 1;                     // per pixel: samples x samples stratified positions
   bool prune = true;                   // false: brute force over every tuple
+  bool direct_light = true;            // false: caustics and glints only (reference checks)
   // Reference mode, for checking the deterministic estimators. photons: caustics by density
   // estimation instead of the solver. light_radius > 0: glints from spheres of that radius (same
   // power) hit by camera rays instead of splatted paths.
@@ -56,6 +57,7 @@ class Renderer {
   // outlive the renders.
   void set_reference(const PhotonMap* photons, double light_radius, int samples);
   const EmbreeScene& rays() const { return *rays_; }
+  int samples() const { return settings_.samples; }
   ~Renderer();
 
   // Renders a tile with `threads` threads (0: all cores). rows_done counts finished rows so that
