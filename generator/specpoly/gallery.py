@@ -13,7 +13,10 @@ from pathlib import Path
 from rich.console import Console
 
 from .render import PHASES, RenderResult, render, write_outputs
-from .scene import BUILTIN_SCENES, load_scene
+from .scene import load_scene
+
+# slab is left out: its TT shading points cost seconds each (docs/rendering.md, "Limits").
+GALLERY_SCENES = ("pool", "ring", "glints")
 
 
 def _machine() -> str:
@@ -56,7 +59,7 @@ def run_gallery(out: Path, markdown_path: Path | None, console: Console | None) 
     """Renders every built-in scene into out/NAME.png (plus EXR and JSON)."""
     results: dict[str, RenderResult] = {}
     images: dict[str, str] = {}
-    for name in BUILTIN_SCENES:
+    for name in GALLERY_SCENES:
         result = render(load_scene(name), name, 0, console)
         paths = write_outputs(out / name, result)
         results[name] = result

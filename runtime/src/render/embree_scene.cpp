@@ -34,13 +34,17 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene) {
                               3 * sizeof(unsigned), scene.triangles.size()));
   check_device(device_, "allocating the triangle buffers");
   Vec lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (size_t i = 0; i < scene.positions.size(); ++i) {
+  for (const Vec& p : scene.positions)
     for (int c = 0; c < 3; ++c) {
-      vertices[3 * i + c] = static_cast<float>(scene.positions[i][c]);
-      lo[c] = std::min(lo[c], scene.positions[i][c]);
-      hi[c] = std::max(hi[c], scene.positions[i][c]);
+      lo[c] = std::min(lo[c], p[c]);
+      hi[c] = std::max(hi[c], p[c]);
     }
-  }
+  // Embree stores floats: relative to the scene's centre they keep the scene's own resolution
+  // wherever it sits (a scene translated by 1e3 would otherwise lose 1e-4 to rounding).
+  if (!scene.positions.empty()) centre_ = (lo + hi) * 0.5;
+  for (size_t i = 0; i < scene.positions.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      vertices[3 * i + c] = static_cast<float>(scene.positions[i][c] - centre_[c]);
   for (size_t t = 0; t < scene.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c) indices[3 * t + c] = static_cast<unsigned>(scene.triangles[t][c]);
   rtcCommitGeometry(geometry);
@@ -54,7 +58,7 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene) {
   for (int c = 0; c < 3; ++c) {
     if (scene.positions.empty()) break;
     extent = std::max(extent, hi[c] - lo[c]);
-    magnitude = std::max({magnitude, std::abs(lo[c]), std::abs(hi[c])});
+    magnitude = std::max({magnitude, std::abs(lo[c] - centre_[c]), std::abs(hi[c] - centre_[c])});
   }
   epsilon_ = std::max(1e-6 * extent, 64 * std::numeric_limits<float>::epsilon() * magnitude);
   if (epsilon_ == 0) epsilon_ = 1e-6;
@@ -74,9 +78,9 @@ Hit EmbreeScene::intersect(const Vec& origin, const Vec& dir, int skip, double t
   rtcInitIntersectContext(&context);
   for (int attempt = 0; attempt < 16; ++attempt) {
     RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(origin.x);
-    rh.ray.org_y = static_cast<float>(origin.y);
-    rh.ray.org_z = static_cast<float>(origin.z);
+    rh.ray.org_x = static_cast<float>(origin.x - centre_.x);
+    rh.ray.org_y = static_cast<float>(origin.y - centre_.y);
+    rh.ray.org_z = static_cast<float>(origin.z - centre_.z);
     rh.ray.dir_x = static_cast<float>(d.x);
     rh.ray.dir_y = static_cast<float>(d.y);
     rh.ray.dir_z = static_cast<float>(d.z);
@@ -120,9 +124,9 @@ bool EmbreeScene::visible(const Vec& a, const Vec& b, int skip_a, int skip_b) co
   rtcInitIntersectContext(&context);
   for (int attempt = 0; attempt < 16; ++attempt) {
     RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(a.x);
-    rh.ray.org_y = static_cast<float>(a.y);
-    rh.ray.org_z = static_cast<float>(a.z);
+    rh.ray.org_x = static_cast<float>(a.x - centre_.x);
+    rh.ray.org_y = static_cast<float>(a.y - centre_.y);
+    rh.ray.org_z = static_cast<float>(a.z - centre_.z);
     rh.ray.dir_x = static_cast<float>(d.x);
     rh.ray.dir_y = static_cast<float>(d.y);
     rh.ray.dir_z = static_cast<float>(d.z);

@@ -36,6 +36,7 @@ class EmbreeScene {
   RTCDevice device_ = nullptr;
   RTCScene rtc_ = nullptr;
   double epsilon_ = 1e-6;
+  Vec centre_{0, 0, 0};  // Embree's origin, in scene coordinates
 };
 
 // Barycentrics (u, v) of p projected onto the plane of triangle t of the scene.
