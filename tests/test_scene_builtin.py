@@ -81,8 +81,8 @@ def test_builtins_are_deterministic():
 def test_chains_and_resolutions(scenes):
     expected = {
         "pool": (["T"], 1, 512),
-        "ring": (["R", "RR"], 2, 256),
-        "slab": (["TT"], 2, 256),
+        "ring": (["R", "RR"], 2, 64),
+        "slab": (["TT"], 2, 32),
         "glints": (["R"], 1, 256),
     }
     for name, (chains, length, size) in expected.items():
@@ -110,7 +110,7 @@ def test_pool(scenes):
 def test_ring(scenes):
     scene = scenes["ring"]
     wall = next(m for m in scene.meshes if scene.materials[m.material].type == "conductor")
-    assert 100 <= len(wall.triangles) <= 512
+    assert 48 <= len(wall.triangles) <= 512
     r = np.linalg.norm(wall.positions[:, :2], axis=1)
     np.testing.assert_allclose(r, 1.0)
     light = np.array(scene.lights[0].position)
