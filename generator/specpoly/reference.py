@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 from rich.console import Console
 
-from . import image_io, runtime
-from .render import RenderError
+from . import image_io
+from .render import make_renderer
 from .scene.model import Scene
 
 
@@ -83,14 +83,9 @@ def region_errors(
 def compare(scene: Scene, source: str, settings: ReferenceSettings, threads: int = 0,
             console: Console | None = None) -> dict[str, Any]:  # fmt: skip
     """Renders both images and measures their agreement per region."""
-    native = runtime.load()
-    data = scene.to_runtime()
-    missing = native.missing_chains(data["chains"])
-    if missing:
-        raise RenderError(f"{source}: chain type(s) {', '.join(missing)} have no built kernel")
-    renderer = native.Renderer(
-        data,
-        dielectric_reflection=scene.dielectric_reflection,
+    renderer, _ = make_renderer(
+        scene,
+        source,
         direct_light=False,
         # Glints are splatted exactly; only the sphere-light reference needs supersampling.
         samples=1 if settings.light_radius > 0 else settings.samples,

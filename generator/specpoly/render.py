@@ -32,12 +32,12 @@ class RenderResult:
     warnings: list[str] = field(default_factory=list)
 
 
-def _totals(per_chain: dict[str, dict[str, int]]) -> dict[str, int]:
+def _totals(*groups: dict[str, dict[str, int]]) -> dict[str, int]:
     keys = ("tuples_all", "tuples_tested", "tuples_solved", "paths_found", "paths_valid")
-    return {k: int(sum(c[k] for c in per_chain.values())) for k in keys}
+    return {k: int(sum(c[k] for g in groups for c in g.values())) for k in keys}
 
 
-def make_renderer(scene: Scene, source: str) -> tuple[Any, dict[str, Any]]:
+def make_renderer(scene: Scene, source: str, **settings: Any) -> tuple[Any, dict[str, Any]]:
     """The C++ renderer for a scene and the flat scene it got.
 
     It checks first that the scene's chains have kernels.
@@ -45,6 +45,7 @@ def make_renderer(scene: Scene, source: str) -> tuple[Any, dict[str, Any]]:
     Args:
         scene: The loaded scene.
         source: How the user named it, for the message on how to generate missing kernels.
+        **settings: further keyword arguments of the runtime's Renderer (direct_light, ...).
 
     Raises:
         RenderError: a chain has no built kernel, or the runtime rejects a field.
@@ -58,7 +59,9 @@ def make_renderer(scene: Scene, source: str) -> tuple[Any, dict[str, Any]]:
             f"kernel; generate and build them with: specpoly generate --scene {source}"
         )
     try:
-        renderer = native.Renderer(data, dielectric_reflection=scene.dielectric_reflection)
+        renderer = native.Renderer(
+            data, dielectric_reflection=scene.dielectric_reflection, **settings
+        )
     except ValueError as error:
         raise RenderError(f"{source}: {error}") from None
     return renderer, data
@@ -94,10 +97,7 @@ def render(
     s = out["stats"]
     chains = list(renderer.chains)
     caustics, glints = s["caustics"], s["glints"]
-    totals = _totals(
-        {**{f"caustic {k}": v for k, v in caustics.items()}}
-        | {f"glint {k}": v for k, v in glints.items()}
-    )
+    totals = _totals(caustics, glints)
     stats: dict[str, Any] = {
         "scene": scene.name,
         "width": camera.width,

@@ -69,14 +69,11 @@ EmbreeScene::~EmbreeScene() {
   if (device_) rtcReleaseDevice(device_);
 }
 
-Hit EmbreeScene::intersect(const Vec& origin, const Vec& dir, int skip, double t_max) const {
-  const double scale = 1.0 / length(dir);
-  const Vec d = dir * scale;
-  double t_near = epsilon_;
-  const double t_far = t_max == 1e300 ? std::numeric_limits<double>::infinity() : t_max / scale;
+int EmbreeScene::first_hit(const Vec& origin, const Vec& d, double t_near, double t_far, int skip_a,
+                           int skip_b, double* t) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  for (int attempt = 0; attempt < 16; ++attempt) {
+  for (int attempt = 0; attempt < 16 && t_near < t_far; ++attempt) {
     RTCRayHit rh{};
     rh.ray.org_x = static_cast<float>(origin.x - centre_.x);
     rh.ray.org_y = static_cast<float>(origin.y - centre_.y);
@@ -90,59 +87,44 @@ Hit EmbreeScene::intersect(const Vec& origin, const Vec& dir, int skip, double t
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtc_, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return kMiss;
     const int triangle = static_cast<int>(rh.hit.primID);
-    if (triangle == skip) {
-      t_near = rh.ray.tfar + epsilon_;
-      continue;
+    if (triangle != skip_a && triangle != skip_b) {
+      *t = rh.ray.tfar;
+      return triangle;
     }
-    // Refine in double on the triangle's plane: Embree's float hit is only a locator.
-    const auto& tri = scene_.triangles[triangle];
-    const Vec& p0 = scene_.positions[tri[0]];
-    const Vec n = cross(scene_.positions[tri[1]] - p0, scene_.positions[tri[2]] - p0);
-    const double denominator = dot(n, d);
-    double t = rh.ray.tfar;
-    if (denominator != 0) t = dot(n, p0 - origin) / denominator;
-    Hit hit;
-    hit.triangle = triangle;
-    hit.t = t * scale;
-    hit.position = origin + d * t;
-    barycentrics(scene_, triangle, hit.position, &hit.u, &hit.v);
-    return hit;
+    t_near = rh.ray.tfar + epsilon_;
   }
-  return {};
+  return t_near < t_far ? kGaveUp : kMiss;
+}
+
+Hit EmbreeScene::intersect(const Vec& origin, const Vec& dir, int skip, double t_max) const {
+  const double scale = 1.0 / length(dir);
+  const Vec d = dir * scale;
+  double t = 0;
+  const int triangle = first_hit(origin, d, epsilon_, t_max / scale, skip, skip, &t);
+  if (triangle < 0) return {};
+  // Refine in double on the triangle's plane: Embree's float hit is only a locator.
+  const auto& tri = scene_.triangles[triangle];
+  const Vec& p0 = scene_.positions[tri[0]];
+  const Vec n = cross(scene_.positions[tri[1]] - p0, scene_.positions[tri[2]] - p0);
+  const double denominator = dot(n, d);
+  if (denominator != 0) t = dot(n, p0 - origin) / denominator;
+  Hit hit;
+  hit.triangle = triangle;
+  hit.t = t * scale;
+  hit.position = origin + d * t;
+  barycentrics(scene_, triangle, hit.position, &hit.u, &hit.v);
+  return hit;
 }
 
 bool EmbreeScene::visible(const Vec& a, const Vec& b, int skip_a, int skip_b) const {
   const Vec ab = b - a;
   const double distance = length(ab);
   if (distance <= 2 * epsilon_) return true;
-  const Vec d = ab * (1.0 / distance);
-  double t_near = epsilon_;
-  const double t_far = distance - epsilon_;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  for (int attempt = 0; attempt < 16; ++attempt) {
-    RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(a.x - centre_.x);
-    rh.ray.org_y = static_cast<float>(a.y - centre_.y);
-    rh.ray.org_z = static_cast<float>(a.z - centre_.z);
-    rh.ray.dir_x = static_cast<float>(d.x);
-    rh.ray.dir_y = static_cast<float>(d.y);
-    rh.ray.dir_z = static_cast<float>(d.z);
-    rh.ray.tnear = static_cast<float>(t_near);
-    rh.ray.tfar = static_cast<float>(t_far);
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc_, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return true;
-    const int triangle = static_cast<int>(rh.hit.primID);
-    if (triangle != skip_a && triangle != skip_b) return false;
-    t_near = rh.ray.tfar + epsilon_;
-    if (t_near >= t_far) return true;
-  }
-  return false;
+  double t = 0;
+  return first_hit(a, ab * (1.0 / distance), epsilon_, distance - epsilon_, skip_a, skip_b, &t) ==
+         kMiss;
 }
 
 void barycentrics(const Scene& scene, int triangle, const Vec& p, double* u, double* v) {

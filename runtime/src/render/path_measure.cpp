@@ -82,15 +82,12 @@ bool path_throughput(const Scene& scene, const Vec& light, const SpecularPath& p
     const Vec ns = shading_normal(scene, t, path.u[i], path.v[i]);
     const double cos_i = std::abs(dot(to_previous, ns));
     const Material& m = scene.materials[scene.material_of[t]];
-    Vec factor = m.specular;
+    Vec factor;
     if (m.kind == MaterialKind::kDielectric) {
-      // eta: index of the far side over that of the arriving side.
-      const double eta = side_in > 0 ? m.int_ior / m.ext_ior : m.ext_ior / m.int_ior;
-      const double f = fresnel_dielectric(cos_i, eta);
-      factor = factor * (path.letters[i] == 'T' ? 1 - f : f);
-    } else if (m.complex_ior) {
-      for (int c = 0; c < 3; ++c)
-        factor[c] *= fresnel_conductor(cos_i, m.eta[c] / m.ext_ior, m.k[c] / m.ext_ior);
+      const double f = dielectric_reflectance(m, cos_i, side_in > 0);
+      factor = m.specular * (path.letters[i] == 'T' ? 1 - f : f);
+    } else {
+      factor = conductor_reflectance(m, cos_i);
     }
     for (int c = 0; c < 3; ++c) total[c] *= factor[c];
   }

@@ -9,10 +9,6 @@ namespace specpoly::render {
 
 namespace {
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 std::unique_ptr<ConeTree> build_tree(const Scene& scene, bool conductors, bool dielectrics) {
   std::vector<ConeTriangle> triangles;
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
@@ -91,12 +87,9 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
                                   const Vec& light, const Vec& end, int end_triangle,
                                   ChainCounts* counts, SearchTimers* timers) {
   std::vector<FoundPath> found;
-  std::vector<const ConeTree*> trees;
-  for (char letter : letters) {
-    trees.push_back(set.tree(letter));
-    if (!trees.back()) return found;
-  }
-  counts->tuples_all += set.tuple_count(letters);
+  const long long all = set.tuple_count(letters);
+  if (all == 0) return found;  // a letter that no triangle of the scene holds
+  counts->tuples_all += all;
   const int k = static_cast<int>(letters.size());
   Query query;
   query.chain = letters;
@@ -105,12 +98,12 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
   query.triangles.resize(k);
   query.eta.assign(k, 1.0);
   double solving = 0, validation = 0;
-  const double start = now();
+  const double start = seconds_now();
   TraversalStats traversal;
   set.enumerate(
       letters, light, end,
       [&](const int* ids) {
-        const double t0 = now();
+        const double t0 = seconds_now();
         for (int i = 0; i < k; ++i) {
           for (int c = 0; c < 3; ++c) {
             query.triangles[i].p[c] = scene.positions[scene.triangles[ids[i]][c]];
@@ -125,7 +118,7 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
         } catch (const QueryError&) {
           // A tuple the solver cannot take (say, a triangle degenerate in double) has no path.
         }
-        const double t1 = now();
+        const double t1 = seconds_now();
         solving += t1 - t0;
         counts->paths_found += static_cast<long long>(result.paths.size());
         for (const Path& p : result.paths) {
@@ -148,14 +141,14 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
             visible = rays.visible(f.path.vertices[k - 1], end, ids[k - 1], end_triangle);
           if (visible) found.push_back(std::move(f));
         }
-        validation += now() - t1;
+        validation += seconds_now() - t1;
       },
       &traversal);
   counts->tuples_tested += traversal.tuples_tested + traversal.tuples_culled_leaf;
   counts->paths_valid += static_cast<long long>(found.size());
   timers->solving += solving;
   timers->validation += validation;
-  timers->pruning += now() - start - solving - validation;
+  timers->pruning += seconds_now() - start - solving - validation;
   return found;
 }
 

@@ -102,21 +102,17 @@ PhotonMap::PhotonMap(const Scene& scene, const EmbreeScene& rays,
             const Vec ns = shading_normal(scene, hit.triangle, hit.u, hit.v);
             const double cos_i = std::abs(dot(d, ns));
             char letter = 'R';
+            Vec factor = m.specular;
             if (m.kind == MaterialKind::kDielectric) {
               const bool from_outside = dot(d, geometric_normal(scene, hit.triangle)) < 0;
-              const double eta = from_outside ? m.int_ior / m.ext_ior : m.ext_ior / m.int_ior;
               // Russian roulette on the Fresnel split: the weight stays, the branch is chosen.
-              const double f = fresnel_dielectric(cos_i, eta);
+              const double f = dielectric_reflectance(m, cos_i, from_outside);
               letter = uniform(rng) < f ? 'R' : 'T';
               if (letter == 'R' && !settings.dielectric_reflection) break;
-              for (int c = 0; c < 3; ++c) weight[c] *= m.specular[c];
             } else {
-              for (int c = 0; c < 3; ++c)
-                weight[c] *=
-                    m.specular[c] * (m.complex_ior ? fresnel_conductor(cos_i, m.eta[c] / m.ext_ior,
-                                                                       m.k[c] / m.ext_ior)
-                                                   : 1.0);
+              factor = conductor_reflectance(m, cos_i);
             }
+            for (int c = 0; c < 3; ++c) weight[c] *= factor[c];
             Vec out;
             if (!scatter(letter, d, ns, m.int_ior / m.ext_ior, &out)) break;
             letters += letter;
@@ -143,8 +139,7 @@ long long PhotonMap::cell_key(const Vec& p) const {
   return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL);
 }
 
-Vec PhotonMap::irradiance(const Vec& x, const Vec& facing, int triangle) const {
-  (void)triangle;
+Vec PhotonMap::irradiance(const Vec& x, const Vec& facing) const {
   Vec total{0, 0, 0};
   const double r2 = radius_ * radius_;
   std::set<long long> seen;

@@ -20,10 +20,6 @@ namespace specpoly::render {
 
 namespace {
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 bool finite(const Vec& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 void check(bool ok, const std::string& message) {
@@ -129,7 +125,7 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
   stack[top++] = {camera.origin(), camera.direction(px, py), {1, 1, 1}, -1, 0, {}};
   while (top > 0) {
     const Branch b = stack[--top];
-    const double t0 = now();
+    const double t0 = seconds_now();
     const Hit hit = context.rays.intersect(b.origin, b.direction, b.skip);
     if (settings.light_radius > 0) {
       const Vec e = sphere_lights(context, settings.light_radius, b,
@@ -137,7 +133,7 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
       for (int c = 0; c < 3; ++c) radiance[c] += b.weight[c] * e[c];
     }
     if (hit.triangle < 0) {
-      stats->seconds_camera += now() - t0;
+      stats->seconds_camera += seconds_now() - t0;
       continue;
     }
     const Vec d = normalize(b.direction);
@@ -148,38 +144,31 @@ Vec shade(const RenderContext& context, const RenderSettings& settings, const Pi
       Vec irradiance = settings.direct_light
                            ? direct_irradiance(context, hit.position, facing, hit.triangle)
                            : Vec{0, 0, 0};
-      stats->seconds_camera += now() - t0;
+      stats->seconds_camera += seconds_now() - t0;
       ++stats->shading_points;
       irradiance =
-          irradiance +
-          (settings.photons
-               ? settings.photons->irradiance(hit.position, facing, hit.triangle)
-               : caustic_irradiance(context, hit.position, facing, hit.triangle, stats, timers));
+          irradiance + (settings.photons ? settings.photons->irradiance(hit.position, facing)
+                                         : caustic_irradiance(context, hit.position, facing,
+                                                              hit.triangle, stats, timers));
       for (int c = 0; c < 3; ++c) radiance[c] += b.weight[c] * m.albedo[c] / M_PI * irradiance[c];
       continue;
     }
-    stats->seconds_camera += now() - t0;
+    stats->seconds_camera += seconds_now() - t0;
     if (b.depth >= settings.max_camera_bounces || top + 2 > 32) continue;
     const Vec ns = shading_normal(scene, hit.triangle, hit.u, hit.v);
     const double cos_i = std::abs(dot(d, ns));
     Vec reflected;
     scatter('R', d, ns, 1, &reflected);
     if (m.kind == MaterialKind::kConductor) {
-      Vec w = b.weight;
-      for (int c = 0; c < 3; ++c) {
-        const double f = m.complex_ior
-                             ? fresnel_conductor(cos_i, m.eta[c] / m.ext_ior, m.k[c] / m.ext_ior)
-                             : 1.0;
-        w[c] *= f * m.specular[c];
-      }
+      const Vec r = conductor_reflectance(m, cos_i);
+      const Vec w{b.weight.x * r.x, b.weight.y * r.y, b.weight.z * r.z};
       stack[top++] = extend(b, hit.position, reflected, w, hit.triangle, 'R');
       continue;
     }
-    // Dielectric: eta is the far side's index over the near side's.
     const bool from_outside = dot(d, ng) < 0;
     const double n_near = from_outside ? m.ext_ior : m.int_ior;
     const double n_far = from_outside ? m.int_ior : m.ext_ior;
-    const double f = fresnel_dielectric(cos_i, n_far / n_near);
+    const double f = dielectric_reflectance(m, cos_i, from_outside);
     Vec refracted;
     constexpr double kCutoff = 1e-4;
     const double strongest = std::max({b.weight.x, b.weight.y, b.weight.z});
@@ -205,12 +194,12 @@ std::vector<std::string> missing_chains(const Scene& scene) {
 
 Renderer::Renderer(Scene scene, RenderSettings settings)
     : scene_(std::move(scene)), settings_(settings) {
-  const double t0 = now();
+  const double t0 = seconds_now();
   validate(scene_);
   rays_ = std::make_unique<EmbreeScene>(scene_);
   specular_ =
       std::make_unique<SpecularSet>(scene_, settings_.dielectric_reflection, settings_.prune);
-  seconds_setup_ = now() - t0;
+  seconds_setup_ = seconds_now() - t0;
 }
 
 Renderer::~Renderer() = default;
@@ -237,7 +226,7 @@ Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* c
   if (settings_.light_radius <= 0) {
     // Glints are found once for the whole frame and kept where they land in this tile, so a
     // tiled render equals a whole one.
-    const double t0 = now();
+    const double t0 = seconds_now();
     SearchTimers timers;
     RenderStats local;
     for (const Splat& s : find_glints(context, camera, &local, &timers)) {
@@ -246,7 +235,7 @@ Image Renderer::render(const Tile& tile, int threads, const std::atomic<bool>* c
       for (int c = 0; c < 3; ++c) pixel[c] += static_cast<float>(s.value[c]);
       ++local.glint_paths;
     }
-    local.seconds_glints = now() - t0;
+    local.seconds_glints = seconds_now() - t0;
     total.add(local);
   }
 

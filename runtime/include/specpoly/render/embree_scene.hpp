@@ -3,6 +3,8 @@
 
 #include <embree3/rtcore.h>
 
+#include <limits>
+
 #include "specpoly/render/scene.hpp"
 
 namespace specpoly::render {
@@ -23,7 +25,8 @@ class EmbreeScene {
 
   // Nearest hit along origin + t dir (dir need not be unit), t in (epsilon, t_max), ignoring the
   // triangle `skip` (the one the ray leaves from).
-  Hit intersect(const Vec& origin, const Vec& dir, int skip = -1, double t_max = 1e300) const;
+  Hit intersect(const Vec& origin, const Vec& dir, int skip = -1,
+                double t_max = std::numeric_limits<double>::infinity()) const;
 
   // Whether the open segment a-b is free of triangles other than skip_a and skip_b, the path's
   // own vertices at its ends (their neighbours sharing the vertex are passed over by epsilon).
@@ -32,6 +35,12 @@ class EmbreeScene {
   double epsilon() const { return epsilon_; }  // a length below the scene's resolution
 
  private:
+  static constexpr int kMiss = -1, kGaveUp = -2;
+  // The first triangle other than skip_a and skip_b along unit d with t in (t_near, t_far), its
+  // float distance in *t; kMiss, or kGaveUp after many skipped hits (treated as blocked).
+  int first_hit(const Vec& origin, const Vec& d, double t_near, double t_far, int skip_a,
+                int skip_b, double* t) const;
+
   const Scene& scene_;
   RTCDevice device_ = nullptr;
   RTCScene rtc_ = nullptr;

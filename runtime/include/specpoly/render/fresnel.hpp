@@ -5,6 +5,8 @@
 #include <cmath>
 #include <complex>
 
+#include "specpoly/render/scene.hpp"
+
 namespace specpoly::render {
 
 // Reflectance for light arriving at cos_i (> 0) from the side of index n_i onto index n_t,
@@ -28,6 +30,21 @@ inline double fresnel_conductor(double cos_i, double eta, double k) {
   const std::complex<double> rs = (cos_i - n * cos_t) / (cos_i + n * cos_t);
   const std::complex<double> rp = (n * cos_i - cos_t) / (n * cos_i + cos_t);
   return 0.5 * (std::norm(rs) + std::norm(rp));
+}
+
+// Per-channel reflectance of a conductor material (a perfect mirror: 1), times its specular scale.
+inline Vec conductor_reflectance(const Material& m, double cos_i) {
+  Vec r = m.specular;
+  if (m.complex_ior)
+    for (int c = 0; c < 3; ++c)
+      r[c] *= fresnel_conductor(cos_i, m.eta[c] / m.ext_ior, m.k[c] / m.ext_ior);
+  return r;
+}
+
+// Reflectance of a dielectric material for light arriving from the front (the outside, ext_ior)
+// or from behind.
+inline double dielectric_reflectance(const Material& m, double cos_i, bool from_front) {
+  return fresnel_dielectric(cos_i, from_front ? m.int_ior / m.ext_ior : m.ext_ior / m.int_ior);
 }
 
 }  // namespace specpoly::render

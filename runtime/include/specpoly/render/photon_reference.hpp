@@ -27,8 +27,8 @@ class PhotonMap {
   PhotonMap(const Scene& scene, const EmbreeScene& rays, const std::vector<std::string>& chains,
             const PhotonSettings& settings, int threads);
 
-  // Caustic irradiance at x on `triangle`, seen from the side of unit normal `facing`.
-  Vec irradiance(const Vec& x, const Vec& facing, int triangle) const;
+  // Caustic irradiance at x, seen from the side of unit normal `facing`.
+  Vec irradiance(const Vec& x, const Vec& facing) const;
 
   long long stored() const { return static_cast<long long>(photons_.size()); }
   double radius() const { return radius_; }

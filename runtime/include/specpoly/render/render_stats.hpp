@@ -1,10 +1,16 @@
 // What a render did: tuple counts per chain type and thread-seconds per phase.
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <string>
 
 namespace specpoly::render {
+
+// A monotonic clock in seconds, for the per-phase timers.
+inline double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 struct ChainCounts {
   long long tuples_all = 0;     // every tuple of candidate triangles, over all end-point pairs
