@@ -102,7 +102,6 @@ def compare(scene: Scene, source: str, settings: ReferenceSettings, threads: int
         light_radius=settings.light_radius,
         samples=settings.samples,
         seed=settings.seed,
-        dielectric_reflection=scene.dielectric_reflection,
         threads=threads,
     )
     seconds_reference = time.perf_counter() - begin

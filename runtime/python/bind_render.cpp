@@ -182,8 +182,7 @@ py::dict render(const Renderer& renderer, py::object tile_arg, int threads, py::
 }
 
 py::dict render_reference(Renderer& renderer, long long photons, double radius, double light_radius,
-                          int samples, std::uint64_t seed, bool dielectric_reflection, int threads,
-                          py::object progress) {
+                          int samples, std::uint64_t seed, int threads, py::object progress) {
   if (photons <= 0) throw SceneError("photons: must be positive");
   if (radius < 0 || light_radius < 0 || samples < 1)
     throw SceneError("radius, light_radius and samples: must be positive");
@@ -191,7 +190,7 @@ py::dict render_reference(Renderer& renderer, long long photons, double radius, 
   settings.photons = photons;
   settings.radius = radius;
   settings.seed = seed;
-  settings.dielectric_reflection = dielectric_reflection;
+  settings.dielectric_reflection = renderer.dielectric_reflection();
   std::unique_ptr<PhotonMap> map;
   {
     py::gil_scoped_release release;
@@ -237,8 +236,7 @@ void bind_render(py::module_& m) {
            py::arg("progress") = py::none())
       .def("render_reference", &render_reference, py::arg("photons"), py::arg("radius") = 0.0,
            py::arg("light_radius") = 0.0, py::arg("samples") = 1, py::arg("seed") = 1,
-           py::arg("dielectric_reflection") = false, py::arg("threads") = 0,
-           py::arg("progress") = py::none());
+           py::arg("threads") = 0, py::arg("progress") = py::none());
   m.def(
       "missing_chains",
       [](const std::vector<std::string>& chains) {

@@ -58,6 +58,7 @@ class Renderer {
   void set_reference(const PhotonMap* photons, double light_radius, int samples);
   const EmbreeScene& rays() const { return *rays_; }
   int samples() const { return settings_.samples; }
+  bool dielectric_reflection() const { return settings_.dielectric_reflection; }
   ~Renderer();
 
   // Renders a tile with `threads` threads (0: all cores). rows_done counts finished rows so that
