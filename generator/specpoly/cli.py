@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import Any, TextIO
 
 from rich.console import Console
 from rich.table import Table
@@ -14,12 +17,13 @@ from rich.table import Table
 from . import runtime
 from .chain import Chain, ChainError
 from .derivation import UnsupportedChain
+from .distributed import DEFAULT_TIMEOUT
 from .generate import DEFAULT_CHAINS, generate
-from .query import QueryError, load_queries
+from .query import QueryError, load_jsonl, load_queries
 from .scene import BUILTIN_SCENES, load_scene
 from .scene.chains import required_chains as scene_chains
 from .scene.errors import SceneError
-from .scene.model import Scene
+from .scene.model import MAX_FRAME, Scene
 from .solve import solve
 
 REPO = Path(__file__).resolve().parents[2]
@@ -75,21 +79,98 @@ def _build(console: Console) -> None:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    """Reads one query (or a list) and prints the answer as JSON."""
+    """Solves one query, a list, or a JSONL file (one query per line) and writes the answers."""
     source = "stdin" if args.file == "-" else args.file
+    jsonl = args.jsonl or source.endswith(".jsonl")
+    if jsonl and args.pretty:
+        raise CliError("--pretty: JSONL answers are one line each")
+    if args.partition_size is not None and args.partition_size <= 0:
+        raise CliError("--partition-size: must be positive")
     try:
         text = sys.stdin.read() if args.file == "-" else Path(args.file).read_text()
     except OSError as error:
         raise CliError(f"{source}: cannot read ({error.strerror})") from None
     rt = runtime.load()
     try:
-        queries, many = load_queries(text, source, rt.generated_chains())
-        answers = [solve(q) for q in queries]
+        if jsonl:
+            queries, labels = load_jsonl(text, source, rt.generated_chains())
+            many = True
+        else:
+            queries, many = load_queries(text, source, rt.generated_chains())
+            labels = [
+                f"{source}: query[{i}]" if many else f"{source}: query" for i in range(len(queries))
+            ]
+        with contextlib.ExitStack() as stack:
+            answers: Iterable[dict[str, Any]]
+            if args.dask:
+                from .distributed.solve_farm import solve_queries
+
+                client = stack.enter_context(_cluster(args))
+                console = _console(stderr=True)
+                answers = solve_queries(client, queries, labels, args.partition_size, console)
+            else:
+                answers = (solve(q) for q in queries)
+            out = stack.enter_context(_output(args.output))
+            if jsonl:
+                for answer in answers:
+                    out.write(json.dumps(answer) + "\n")
+            else:
+                listed = list(answers)
+                json.dump(listed if many else listed[0], out, indent=2 if args.pretty else None)
+                out.write("\n")
     except (QueryError, rt.QueryError) as error:
         raise CliError(str(error)) from None
-    json.dump(answers if many else answers[0], sys.stdout, indent=2 if args.pretty else None)
-    sys.stdout.write("\n")
     return 0
+
+
+@contextlib.contextmanager
+def _output(path: str | None) -> Iterator[TextIO]:
+    """Stdout, or a file that appears under its name only once it is complete."""
+    if path is None:
+        yield sys.stdout
+        return
+    target = Path(path)
+    partial = target.with_name(target.name + ".part")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with partial.open("w") as out:
+            yield out
+        partial.replace(target)
+    except OSError as error:
+        partial.unlink(missing_ok=True)
+        raise CliError(f"{path}: cannot write ({error.strerror})") from None
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
+
+
+@contextlib.contextmanager
+def _cluster(args: argparse.Namespace) -> Iterator[Any]:
+    """The Dask client that ``--dask`` names, for the length of a command.
+
+    Dask is imported here, so that commands without ``--dask`` do not pay for it.
+    """
+    from .distributed.cluster import ClusterAddress, ClusterError, connect
+
+    if args.dask_timeout <= 0:
+        raise CliError("--dask-timeout: must be positive")
+    try:
+        address = ClusterAddress.parse(args.dask)
+    except ClusterError as error:
+        raise CliError(f"--dask {error}") from None
+    threads = getattr(args, "threads", None)
+    if threads is not None and not address.is_local:
+        raise CliError(
+            "--threads: only with --dask local:N (a scheduler's workers have their own threads)"
+        )
+    try:
+        with connect(address, args.dask_timeout, threads or 1) as client:
+            yield client
+    except ClusterError as error:
+        text = str(error)
+        raise CliError(
+            f"--dask {text}" if text.startswith(address.text) else f"--dask {address.text}: {text}"
+        ) from None
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
@@ -288,9 +369,40 @@ def _resized(scene: Scene, width: int | None, height: int | None) -> Scene:
     return scene.with_resolution(width or scene.camera.width, height or scene.camera.height)
 
 
+def _frames(text: str | None, scene: Scene) -> list[int] | None:
+    """The frames that ``--frames A:B`` (inclusive) or ``--frames A`` names; None for a still.
+
+    Without ``--frames``, an animated scene renders every frame of its camera path.
+    """
+    if text is None:
+        return list(scene.frames()) if scene.camera_path is not None else None
+    first, colon, last = text.partition(":")
+    if not first.isdigit() or (colon and not last.isdigit()):
+        raise CliError(f"--frames: expected A:B or A (frame numbers >= 0), got {text!r}")
+    a, b = int(first), int(last) if colon else int(first)
+    if a > b:
+        raise CliError(f"--frames: the range {text} is empty (A:B includes both ends)")
+    if b > MAX_FRAME:
+        raise CliError(f"--frames: frame numbers go up to {MAX_FRAME}, got {b}")
+    return list(range(a, b + 1))
+
+
+def _rendered_here(
+    scene: Scene, source: str, frames: list[int], threads: int, console: Console | None
+) -> Iterator[tuple[int, Any]]:
+    """Frames rendered one after the other on this machine; stops at an interrupted one."""
+    from .render import render
+
+    for frame in frames:
+        result = render(scene.at_frame(frame), source, threads, console)
+        yield frame, result
+        if result.interrupted:
+            return
+
+
 def cmd_render(args: argparse.Namespace) -> int:
-    """Renders a scene into PREFIX.exr, PREFIX.png and PREFIX.json."""
-    from .render import RenderError, render, write_outputs
+    """Renders a scene into PREFIX.exr, PREFIX.png and PREFIX.json (PREFIX_0000... per frame)."""
+    from .render import RenderError, write_outputs
 
     scene = _load_scene(args.scene)
     scene = _resized(scene, args.width, args.height)
@@ -299,22 +411,50 @@ def cmd_render(args: argparse.Namespace) -> int:
         console.print(f"[yellow]warning:[/] {warning}")
     if args.threads is not None and args.threads <= 0:
         raise CliError("--threads: must be positive")
+    if args.tile_size is not None and (args.tile_size <= 0 or not args.dask):
+        raise CliError("--tile-size: must be positive, and is only for --dask")
+    frames = _frames(args.frames, scene)
     console.print(f"{scene.name}: chain types {', '.join(scene_chains(scene))}")
-    try:
-        result = render(scene, args.scene, args.threads or 0, None if args.quiet else console)
-    except RenderError as error:
-        raise CliError(str(error)) from None
-    paths = write_outputs(Path(args.output), result, args.exposure)
-    s = result.stats
-    console.print(
-        f"{s['seconds']:.1f} s, tuples {s['tuples_all']} -> tested {s['tuples_tested']} -> "
-        f"solved {s['tuples_solved']} (ratio {s['pruning_ratio']:.2e}), "
-        f"valid paths {s['paths_valid']}; wrote {', '.join(str(p) for p in paths)}"
-    )
-    if result.interrupted:
-        console.print("[yellow]interrupted:[/] wrote the rows finished so far")
-        return 130
-    return 0
+    bar = None if args.quiet else console
+    prefix = Path(args.output)
+    status = 0
+    with contextlib.ExitStack() as stack:
+        try:
+            if args.dask:
+                from .distributed.render_farm import DEFAULT_TILE_SIZE, render_frames
+
+                client = stack.enter_context(_cluster(args))
+                results = render_frames(
+                    client, scene, args.scene, frames, args.tile_size or DEFAULT_TILE_SIZE, bar
+                )
+            else:
+                results = _rendered_here(scene, args.scene, frames or [0], args.threads or 0, bar)
+            for frame, result in results:
+                if frames is not None:
+                    result.stats["frame"] = frame
+                name = prefix.with_name(f"{prefix.name}_{frame:04d}") if frames else prefix
+                paths = write_outputs(name, result, args.exposure)
+                s = result.stats
+                where = ""
+                if "distributed" in s:
+                    d = s["distributed"]
+                    where = f" on {d['workers']} workers ({d['tiles']} tiles)"
+                console.print(
+                    f"{f'frame {frame}: ' if frames else ''}{s['seconds']:.1f} s{where}, "
+                    f"tuples {s['tuples_all']} -> tested {s['tuples_tested']} -> "
+                    f"solved {s['tuples_solved']} (ratio {s['pruning_ratio']:.2e}), "
+                    f"valid paths {s['paths_valid']}; wrote {', '.join(str(p) for p in paths)}"
+                )
+                if result.interrupted:
+                    console.print("[yellow]interrupted:[/] wrote the rows finished so far")
+                    status = 130
+        except RenderError as error:
+            raise CliError(str(error)) from None
+        except KeyboardInterrupt:
+            # On a cluster, a frame is written only once all of its tiles are back.
+            console.print("[yellow]interrupted:[/] wrote the frames finished so far")
+            status = 130
+    return status
 
 
 def cmd_reference(args: argparse.Namespace) -> int:
@@ -364,6 +504,21 @@ def cmd_demo(_: argparse.Namespace) -> int:
     return 0
 
 
+def _dask_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on a Dask cluster: a scheduler (tcp://host:8786) or local:N worker processes",
+    )
+    p.add_argument(
+        "--dask-timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT,
+        metavar="S",
+        help=f"seconds to reach the scheduler and its first worker ({DEFAULT_TIMEOUT:g})",
+    )
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     p = argparse.ArgumentParser(prog="specpoly", description=__doc__)
@@ -376,9 +531,19 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--no-build", action="store_true", help="with --scene: do not run make build")
     g.set_defaults(func=cmd_generate)
 
-    s = sub.add_parser("solve", help="solve a JSON query file (or - for stdin)")
+    s = sub.add_parser(
+        "solve", help="solve a JSON query file, a .jsonl file of one query per line, or - (stdin)"
+    )
     s.add_argument("file")
+    s.add_argument("-o", "--output", help="write the answers here (default: stdout)")
     s.add_argument("--pretty", action="store_true")
+    s.add_argument("--jsonl", action="store_true", help="the input is JSONL whatever its name")
+    _dask_arguments(s)
+    s.add_argument(
+        "--partition-size",
+        type=int,
+        help="with --dask: queries per task (default: four tasks per worker thread)",
+    )
     s.set_defaults(func=cmd_solve)
 
     v = sub.add_parser("verify", help="check kernels against exact SymPy evaluation")
@@ -417,9 +582,17 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("-o", "--output", required=True, help="PREFIX of PREFIX.exr/.png/.json")
     r.add_argument("--width", type=int)
     r.add_argument("--height", type=int)
-    r.add_argument("--threads", type=int, help="default: all cores")
+    r.add_argument(
+        "--threads", type=int, help="default: all cores; with --dask local:N, per worker (1)"
+    )
     r.add_argument("--exposure", type=float, help="PNG exposure (default: automatic)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument(
+        "--frames",
+        help="A:B (both included) or A: frames of the camera path, into PREFIX_0000.* ...",
+    )
+    _dask_arguments(r)
+    r.add_argument("--tile-size", type=int, help="with --dask: tile edge in pixels (256)")
     r.set_defaults(func=cmd_render)
 
     f = sub.add_parser("reference", help="check a render against brute-force references")

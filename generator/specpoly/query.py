@@ -232,3 +232,30 @@ def load_queries(text: str, source: str, available: list[str]) -> tuple[list[Que
             raise QueryError(f"{source}: empty list of queries")
         return [parse_query(q, available, f"query[{i}]") for i, q in enumerate(data)], True
     return [parse_query(data, available)], False
+
+
+def load_jsonl(text: str, source: str, available: list[str]) -> tuple[list[Query], list[str]]:
+    """Decodes a JSONL query file: one query object per line; blank lines are skipped.
+
+    Returns:
+        The queries, and where each one came from (``FILE:LINE``) for later messages.
+
+    Raises:
+        QueryError: naming the file and line, e.g. ``q.jsonl:3: query.start: missing``.
+    """
+    queries, labels = [], []
+    for number, line in enumerate(text.splitlines(), 1):
+        if not line.strip():
+            continue
+        label = f"{source}:{number}"
+        try:
+            data = json.loads(line)
+        except json.JSONDecodeError as error:
+            raise QueryError(
+                f"{label}: malformed JSON at column {error.colno}: {error.msg}"
+            ) from None
+        queries.append(parse_query(data, available, f"{label}: query"))
+        labels.append(label)
+    if not queries:
+        raise QueryError(f"{source}: no queries (expected one JSON object per line)")
+    return queries, labels

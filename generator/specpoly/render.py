@@ -37,6 +37,41 @@ def _totals(*groups: dict[str, dict[str, int]]) -> dict[str, int]:
     return {k: int(sum(c[k] for g in groups for c in g.values())) for k in keys}
 
 
+def check_chains(chains: list[str], source: str) -> None:
+    """Checks that every chain of a scene has a built kernel.
+
+    Args:
+        chains: the scene's chains (``Scene.to_runtime()["chains"]``).
+        source: How the user named the scene, for the message on how to generate them.
+
+    Raises:
+        RenderError: naming the missing chains and the command that generates them.
+    """
+    missing = runtime.load().missing_chains(chains)
+    if missing:
+        raise RenderError(
+            f"{source}: chain type(s) {', '.join(missing)} needed by the scene have no built "
+            f"kernel; generate and build them with: specpoly generate --scene {source}"
+        )
+
+
+def renderer_for(
+    data: dict[str, Any], source: str, dielectric_reflection: bool, **settings: Any
+) -> Any:
+    """The C++ renderer of a flattened scene (``Scene.to_runtime()``).
+
+    Raises:
+        RenderError: a chain has no built kernel, or the runtime rejects a field.
+    """
+    check_chains(data["chains"], source)
+    try:
+        return runtime.load().Renderer(
+            data, dielectric_reflection=dielectric_reflection, **settings
+        )
+    except ValueError as error:
+        raise RenderError(f"{source}: {error}") from None
+
+
 def make_renderer(scene: Scene, source: str, **settings: Any) -> tuple[Any, dict[str, Any]]:
     """The C++ renderer for a scene and the flat scene it got.
 
@@ -50,21 +85,77 @@ def make_renderer(scene: Scene, source: str, **settings: Any) -> tuple[Any, dict
     Raises:
         RenderError: a chain has no built kernel, or the runtime rejects a field.
     """
-    native = runtime.load()
     data = scene.to_runtime()
-    missing = native.missing_chains(data["chains"])
-    if missing:
-        raise RenderError(
-            f"{source}: chain type(s) {', '.join(missing)} needed by the scene have no built "
-            f"kernel; generate and build them with: specpoly generate --scene {source}"
-        )
-    try:
-        renderer = native.Renderer(
-            data, dielectric_reflection=scene.dielectric_reflection, **settings
-        )
-    except ValueError as error:
-        raise RenderError(f"{source}: {error}") from None
-    return renderer, data
+    return renderer_for(data, source, scene.dielectric_reflection, **settings), data
+
+
+def combine_tile_stats(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """The renderer's statistics of a whole frame from those of its tiles.
+
+    Counts and thread-seconds add up, with one exception: every tile repeats the frame's glint
+    search (and keeps the glints that land in it), so the glint tuple counts are the same in
+    every tile and are taken once. ``glint_paths`` counts the glints kept, so it adds up.
+
+    Args:
+        parts: the ``stats`` of ``Renderer.render`` for tiles that cover the frame once.
+    """
+    scalars = [f"seconds_{p}" for p in PHASES] + ["pixels", "shading_points", "glint_paths"]
+    out: dict[str, Any] = {k: sum(part[k] for part in parts) for k in scalars}
+    caustics: dict[str, dict[str, int]] = {}
+    for part in parts:
+        for chain, counts in part["caustics"].items():
+            into = caustics.setdefault(chain, dict.fromkeys(counts, 0))
+            for k, v in counts.items():
+                into[k] += v
+    out["caustics"] = caustics
+    out["glints"] = {chain: dict(c) for chain, c in parts[0]["glints"].items()} if parts else {}
+    return out
+
+
+def frame_stats(
+    scene: Scene,
+    data: dict[str, Any],
+    raw: dict[str, Any],
+    seconds: float,
+    seconds_setup: float,
+    threads: int,
+    interrupted: bool,
+) -> dict[str, Any]:
+    """The JSON statistics of one rendered frame.
+
+    Args:
+        scene: the scene as rendered (its camera gives the frame size).
+        data: its flattened form (chains and triangles).
+        raw: the renderer's ``stats`` (or ``combine_tile_stats`` of its tiles).
+        seconds: wall time.
+        seconds_setup: the renderer's setup time (Embree and pruning hierarchy).
+        threads: the threads that rendered it.
+        interrupted: whether the render stopped before the end.
+    """
+    caustics, glints = raw["caustics"], raw["glints"]
+    totals = _totals(caustics, glints)
+    return {
+        "scene": scene.name,
+        "width": scene.camera.width,
+        "height": scene.camera.height,
+        "threads": threads,
+        "seconds": seconds,
+        "seconds_setup": seconds_setup,
+        "thread_seconds": {p: raw[f"seconds_{p}"] for p in PHASES},
+        "chains": list(data["chains"]),
+        "triangles": len(data["triangles"]),
+        "skipped_triangles": scene.skipped_triangles,
+        "pixels": raw["pixels"],
+        "shading_points": raw["shading_points"],
+        "glint_paths": raw["glint_paths"],
+        "caustics": caustics,
+        "glints": glints,
+        **totals,
+        "pruning_ratio": totals["tuples_solved"] / totals["tuples_all"]
+        if totals["tuples_all"]
+        else 0.0,
+        "interrupted": interrupted,
+    }
 
 
 def render(
@@ -93,34 +184,17 @@ def render(
             progress=lambda done, total: bar.update(task, completed=done, total=total),
         )
         bar.update(task, completed=rows)
-    seconds = time.perf_counter() - begin
-    s = out["stats"]
-    chains = list(renderer.chains)
-    caustics, glints = s["caustics"], s["glints"]
-    totals = _totals(caustics, glints)
-    stats: dict[str, Any] = {
-        "scene": scene.name,
-        "width": camera.width,
-        "height": camera.height,
-        "threads": threads or os.cpu_count(),
-        "seconds": seconds,
-        "seconds_setup": renderer.seconds_setup,
-        "thread_seconds": {p: s[f"seconds_{p}"] for p in PHASES},
-        "chains": chains,
-        "triangles": len(data["triangles"]),
-        "skipped_triangles": scene.skipped_triangles,
-        "pixels": s["pixels"],
-        "shading_points": s["shading_points"],
-        "glint_paths": s["glint_paths"],
-        "caustics": caustics,
-        "glints": glints,
-        **totals,
-        "pruning_ratio": totals["tuples_solved"] / totals["tuples_all"]
-        if totals["tuples_all"]
-        else 0.0,
-        "interrupted": bool(out["interrupted"]),
-    }
-    return RenderResult(out["image"], stats, bool(out["interrupted"]), list(scene.warnings))
+    interrupted = bool(out["interrupted"])
+    stats = frame_stats(
+        scene,
+        data,
+        out["stats"],
+        time.perf_counter() - begin,
+        renderer.seconds_setup,
+        threads or os.cpu_count() or 1,
+        interrupted,
+    )
+    return RenderResult(out["image"], stats, interrupted, list(scene.warnings))
 
 
 def write_outputs(prefix: Path, result: RenderResult, exposure: float | None = None) -> list[Path]:

@@ -13,11 +13,13 @@ from .chains import required_chains
 from .errors import SceneError
 from .json_scene import load_json
 from .mitsuba import load_mitsuba
-from .model import Camera, Material, Mesh, PointLight, Scene
+from .model import Camera, CameraKey, CameraPath, Material, Mesh, PointLight, Scene
 
 __all__ = [
     "BUILTIN_SCENES",
     "Camera",
+    "CameraKey",
+    "CameraPath",
     "Material",
     "Mesh",
     "PointLight",

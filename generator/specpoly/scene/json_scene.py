@@ -13,7 +13,7 @@ from .errors import SceneError
 from .fields import Field
 from .ior import CONDUCTORS, DIELECTRICS, PERFECT_MIRROR
 from .located_json import loads
-from .model import Camera, Material, PointLight, Scene
+from .model import Camera, CameraKey, CameraPath, Material, PointLight, Scene
 
 # Tessellations above this many cells per side (tens of millions of triangles) are typos.
 MAX_RESOLUTION = 4096
@@ -66,10 +66,10 @@ def parse(root: Field, base: Path, label_base: Path) -> Scene:
         allowed={"camera", "lights", "materials", "shapes", "integrator"},
         required=("camera", "lights", "materials", "shapes"),
     )
-    camera = parse_camera(root["camera"])
+    camera, path = parse_camera(root["camera"])
     lights = [parse_light(f) for f in root["lights"].items(min_length=1)]
     materials = parse_materials(root["materials"])
-    scene = Scene([], materials, lights, camera, name=root.file)
+    scene = Scene([], materials, lights, camera, name=root.file, camera_path=path)
     for f in root["shapes"].items(min_length=1):
         loaded = parse_shape(f, materials, base, label_base)
         scene.meshes.append(loaded.mesh)
@@ -81,25 +81,54 @@ def parse(root: Field, base: Path, label_base: Path) -> Scene:
     return scene
 
 
-def parse_camera(f: Field) -> Camera:
-    """The ``camera`` object."""
+def parse_camera(f: Field) -> tuple[Camera, CameraPath | None]:
+    """The ``camera`` object, and its ``path`` when it is animated."""
+    animated = "path" in f
     f.object(
-        allowed={"origin", "target", "up", "fov", "width", "height"}, required=("origin", "target")
+        allowed={"origin", "target", "up", "fov", "width", "height", "path"},
+        required=() if animated else ("origin", "target"),
     )
-    up = f["up"].vector() if "up" in f else (0.0, 0.0, 1.0)
+    keys = parse_camera_keys(f["path"]) if animated else []
+    for name in ("origin", "target"):
+        if animated and name in f:
+            raise f[name].error("not allowed with a path (each key gives origin and target)")
     camera = Camera(
-        origin=f["origin"].vector(),
-        target=f["target"].vector(),
-        up=up,
+        origin=keys[0].origin if animated else f["origin"].vector(),
+        target=keys[0].target if animated else f["target"].vector(),
+        up=f["up"].vector() if "up" in f else (0.0, 0.0, 1.0),
         fov=f["fov"].number() if "fov" in f else 40.0,
         width=f["width"].integer() if "width" in f else 256,
         height=f["height"].integer() if "height" in f else 256,
     )
+    path = CameraPath(tuple(keys)) if animated else None
+    # The path's keys are checked first: with a path, a bad origin or target is a key's.
+    problem = path.problem(camera) if path else None
+    if problem:
+        raise _path_field(f["path"], problem[0]).error(problem[1])
     problem = camera.problem()
     if problem:
         name, message = problem
         raise (f[name] if name in f else f).error(message if name in f else f"{name} {message}")
-    return camera
+    return camera, path
+
+
+def parse_camera_keys(f: Field) -> list[CameraKey]:
+    """The keys of ``camera.path``: ``{"frame", "origin", "target"}`` each."""
+    keys = []
+    for key in f.items(min_length=1):
+        key.object(allowed=(), required=("frame", "origin", "target"))
+        keys.append(
+            CameraKey(key["frame"].integer(), key["origin"].vector(), key["target"].vector())
+        )
+    return keys
+
+
+def _path_field(path: Field, name: str) -> Field:
+    """The field of ``camera.path`` that CameraPath.problem names (``[2].frame``, ``[1]``)."""
+    index, _, member = name.removeprefix("[").partition("]")
+    key = path[int(index)] if index else path
+    member = member.removeprefix(".")
+    return key[member] if member and member in key else key
 
 
 def parse_light(f: Field) -> PointLight:

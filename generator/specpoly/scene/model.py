@@ -8,12 +8,15 @@ Conventions the renderer relies on:
   behind it, so the solver's eta (index behind / index in front) is ``int_ior / ext_ior``.
 * A conductor with ``complex_ior`` false is a perfect mirror (Fresnel factor 1, times
   ``specular``).
+* An animated camera (``Scene.camera_path``) moves only its origin and target; ``up``, ``fov``
+  and the image size stay those of ``Scene.camera``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,6 +28,8 @@ RGB = tuple[float, float, float]
 Vec3 = tuple[float, float, float]
 
 MATERIAL_TYPES = ("diffuse", "conductor", "dielectric")
+# Frames are written as PREFIX_0000 ... PREFIX_9999.
+MAX_FRAME = 9999
 
 
 @dataclass(frozen=True)
@@ -101,6 +106,17 @@ class Camera:
     width: int = 256
     height: int = 256
 
+    def to_runtime(self) -> dict:
+        """The camera as plain Python values for the C++ binding."""
+        return {
+            "origin": [float(x) for x in self.origin],
+            "target": [float(x) for x in self.target],
+            "up": [float(x) for x in self.up],
+            "fov": float(self.fov),
+            "width": int(self.width),
+            "height": int(self.height),
+        }
+
     def problem(self) -> tuple[str, str] | None:
         """The first thing wrong with the camera as (field, message), or None."""
         values = [*self.origin, *self.target, *self.up, self.fov]
@@ -124,6 +140,95 @@ class Camera:
         if sine < 1e-9:
             return "up", "is parallel to the viewing direction"
         return None
+
+
+@dataclass(frozen=True)
+class CameraKey:
+    """Where an animated camera is at one frame.
+
+    Attributes:
+        frame: the frame number, in [0, MAX_FRAME].
+        origin: the eye at that frame.
+        target: the point at the image centre at that frame.
+    """
+
+    frame: int
+    origin: Vec3
+    target: Vec3
+
+
+@dataclass(frozen=True)
+class CameraPath:
+    """A camera animation: keys at increasing frames, linearly interpolated between them.
+
+    Before the first key and after the last one the camera holds still.
+
+    Attributes:
+        keys: at least one key, frames strictly increasing.
+    """
+
+    keys: tuple[CameraKey, ...]
+
+    @property
+    def first(self) -> int:
+        """The first key's frame."""
+        return self.keys[0].frame
+
+    @property
+    def last(self) -> int:
+        """The last key's frame."""
+        return self.keys[-1].frame
+
+    def camera_at(self, camera: Camera, frame: int) -> Camera:
+        """``camera`` moved to where the path has it at ``frame``."""
+        keys = self.keys
+        if frame <= keys[0].frame:
+            origin, target = keys[0].origin, keys[0].target
+        elif frame >= keys[-1].frame:
+            origin, target = keys[-1].origin, keys[-1].target
+        else:
+            after = next(i for i, k in enumerate(keys) if k.frame >= frame)
+            a, b = keys[after - 1], keys[after]
+            t = (frame - a.frame) / (b.frame - a.frame)
+            # (1 - t) a + t b is exact at both keys, so a key frame gets the key's camera.
+            origin = tuple((1 - t) * x + t * y for x, y in zip(a.origin, b.origin))
+            target = tuple((1 - t) * x + t * y for x, y in zip(a.target, b.target))
+        return dataclasses.replace(camera, origin=origin, target=target)
+
+    def problem(self, camera: Camera) -> tuple[str, str] | None:
+        """The first thing wrong with the path as (field, message), or None.
+
+        The field is relative to the path, e.g. ``[2].frame``; ``camera`` gives the up direction
+        and field of view that every frame's camera shares.
+        """
+        if not self.keys:
+            return "", "needs at least one key"
+        previous = None
+        for i, key in enumerate(self.keys):
+            if isinstance(key.frame, bool) or not isinstance(key.frame, int):
+                return f"[{i}].frame", f"expected an integer, got {key.frame!r}"
+            if not 0 <= key.frame <= MAX_FRAME:
+                return f"[{i}].frame", f"must be in [0, {MAX_FRAME}], got {key.frame}"
+            if previous is not None and key.frame <= previous:
+                return f"[{i}].frame", f"frames must increase, got {key.frame} after {previous}"
+            previous = key.frame
+            found = dataclasses.replace(camera, origin=key.origin, target=key.target).problem()
+            if found:
+                return f"[{i}].{found[0]}", found[1]
+        # Interpolation can still pass the eye through the target or line the view up with
+        # `up` between two good keys, so every frame in between is checked too.
+        for i in range(1, len(self.keys)):
+            for frame in range(self.keys[i - 1].frame + 1, self.keys[i].frame):
+                found = self.camera_at(camera, frame).problem()
+                if found:
+                    return f"[{i}]", f"at frame {frame} the camera's {found[0]} {found[1]}"
+        return None
+
+    def transformed(self, point: Callable[[Vec3], Vec3]) -> CameraPath:
+        """The path with every key's origin and target mapped by ``point``."""
+        return CameraPath(
+            tuple(CameraKey(k.frame, point(k.origin), point(k.target)) for k in self.keys)
+        )
 
 
 @dataclass
@@ -196,6 +301,8 @@ class Scene:
         skipped_triangles: zero-area triangles dropped while loading.
         warnings: things the loader changed or ignored, one line each.
         name: the file or built-in name the scene came from.
+        camera_path: an animation of the camera, or None for a still camera. With a path,
+            ``camera`` is the camera at the path's first frame.
     """
 
     meshes: list[Mesh]
@@ -208,6 +315,7 @@ class Scene:
     skipped_triangles: int = 0
     warnings: list[str] = field(default_factory=list)
     name: str = ""
+    camera_path: CameraPath | None = None
 
     def triangle_count(self) -> int:
         """Number of triangles over all meshes."""
@@ -256,16 +364,45 @@ class Scene:
                 }
                 for light in self.lights
             ],
-            "camera": {
-                "origin": [float(x) for x in self.camera.origin],
-                "target": [float(x) for x in self.camera.target],
-                "up": [float(x) for x in self.camera.up],
-                "fov": float(self.camera.fov),
-                "width": int(self.camera.width),
-                "height": int(self.camera.height),
-            },
+            "camera": self.camera.to_runtime(),
             "chains": required_chains(self),
         }
+
+    def frames(self) -> range:
+        """The frames of the scene: those of its camera path, or frame 0 alone."""
+        if self.camera_path is None:
+            return range(1)
+        return range(self.camera_path.first, self.camera_path.last + 1)
+
+    def camera_at(self, frame: int) -> Camera:
+        """The camera at ``frame`` (the still camera for every frame without a path)."""
+        if self.camera_path is None:
+            return self.camera
+        return self.camera_path.camera_at(self.camera, frame)
+
+    def at_frame(self, frame: int) -> Scene:
+        """The still scene of one frame: its camera, and no path."""
+        return dataclasses.replace(
+            self, camera=self.camera_at(frame), camera_path=None, warnings=list(self.warnings)
+        )
+
+    def with_camera_path(self, keys: Sequence[CameraKey]) -> Scene:
+        """The scene with an animated camera that starts at the first key.
+
+        Raises:
+            SceneError: naming the key and field, e.g. ``camera.path[1].frame``.
+        """
+        path = CameraPath(tuple(keys))
+        problem = path.problem(self.camera)
+        if problem:
+            name, message = problem
+            raise SceneError(f"{self.name}: camera.path{name}: {message}")
+        return dataclasses.replace(
+            self,
+            camera=path.camera_at(self.camera, path.first),
+            camera_path=path,
+            warnings=list(self.warnings),
+        )
 
     def with_resolution(self, width: int, height: int) -> Scene:
         """The scene rendered at another image size.
@@ -313,5 +450,6 @@ class Scene:
             meshes=[mesh.transformed(m) for mesh in self.meshes],
             lights=lights,
             camera=camera,
+            camera_path=self.camera_path.transformed(point) if self.camera_path else None,
             warnings=list(self.warnings),
         )
