@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -61,3 +62,33 @@ def grid(z: float, half: float, cells: int, up: bool, material: str):
             b, c, d = a + 1, a + cells + 1, a + cells + 2
             triangles += [[a, b, d], [a, d, c]] if up else [[a, d, b], [a, c, d]]
     return Mesh(positions, normals, np.array(triangles, np.int32), material)
+
+
+def planted(chain: str, count: int, seed: int) -> list[dict]:
+    """Query objects with a planted path each."""
+    from specpoly.forward import plant_chain
+
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        case = plant_chain(rng, chain)
+        out.append(
+            {
+                "chain": chain,
+                "start": case.start.tolist(),
+                "end": case.end.tolist(),
+                "triangles": [{"p": t[0].tolist(), "n": t[1].tolist()} for t in case.triangles],
+                "eta": case.eta.tolist(),
+            }
+        )
+    return out
+
+
+def without_timing(answer: dict) -> dict:
+    """An answer without its one measured field, stats.seconds."""
+    return {**answer, "stats": {k: v for k, v in answer["stats"].items() if k != "seconds"}}
+
+
+def jsonl(queries: list[dict]) -> str:
+    """Query objects as JSONL text, one per line."""
+    return "".join(json.dumps(q) + "\n" for q in queries)

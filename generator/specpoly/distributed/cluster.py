@@ -87,9 +87,10 @@ def connect(
         return
     try:
         client = Client(address.text, timeout=timeout)
-    except (OSError, TimeoutError) as error:
+    except (OSError, TimeoutError):
+        # Dask retries a refused connection until the timeout, so the cause is always a timeout.
         raise ClusterError(
-            f"{address.text}: cannot reach the scheduler within {timeout:g} s ({error})"
+            f"{address.text}: cannot reach the scheduler within {timeout:g} s"
         ) from None
     except ValueError as error:
         raise ClusterError(f"{address.text}: not a scheduler address ({error})") from None
