@@ -141,7 +141,7 @@ def test_a_running_scheduler_is_used_once_it_has_a_worker(tmp_path):
 
     source = tmp_path / "q.jsonl"
     source.write_text(jsonl(planted("R", 4, 21)))
-    with LocalCluster(n_workers=0, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=0, processes=True, dashboard_address=":0") as cluster:
         address = cluster.scheduler_address
         empty = run_cli("solve", str(source), "--dask", address, "--dask-timeout", "1")
         assert empty.returncode == 2

@@ -31,7 +31,7 @@ COUNTS = (
 def client():
     with (
         LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster,
         Client(cluster) as c,
     ):
@@ -100,3 +100,27 @@ def test_a_killed_worker_s_tiles_are_rendered_again_elsewhere(client):
     assert_same_render(result, render(scene, "pool", threads=1))
     assert result.stats["distributed"]["tiles"] == 36
     client.wait_for_workers(2, timeout=60)  # the nanny restarts it for the next test
+
+
+def test_the_scene_survives_the_death_of_the_only_worker_holding_it():
+    scene = load_scene("pool").with_resolution(48, 48)
+    killed = []
+    with (
+        LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0"
+        ) as cluster,
+        Client(cluster) as alone,
+    ):
+
+        def kill_the_worker(done, total):
+            if not killed:
+                pids = alone.run(os.getpid)
+                (pid,) = pids.values()
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+
+        result = on_cluster(alone, scene, tile_size=16, on_progress=kill_the_worker)[0]
+    # The scene was a task result on the dead worker alone: it was computed again from the task
+    # for the restarted worker, which built its renderer again.
+    assert killed and result.stats["distributed"]["renderer_builds"] >= 1
+    assert_same_render(result, render(scene, "pool", threads=1))

@@ -79,7 +79,8 @@ def connect(
                 n_workers=address.local_workers,
                 threads_per_worker=threads_per_worker,
                 processes=True,
-                dashboard_address=None,
+                # Any free port: two commands at once must not fight over the usual 8787.
+                dashboard_address=":0",
             ) as cluster,
             Client(cluster, timeout=timeout) as client,
         ):
