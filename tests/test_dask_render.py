@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from distributed import Client, LocalCluster
 
+from specpoly.distributed.cluster import WorkersLost
 from specpoly.distributed.render_farm import render_frames
 from specpoly.render import render
 from specpoly.scene import CameraKey, load_scene
@@ -83,9 +84,8 @@ def test_frames_of_a_camera_path_spread_over_the_workers(client):
     assert list(only) == [1] and np.array_equal(only[1].image, results[1].image)
 
 
-def test_a_killed_worker_s_tiles_are_rendered_again_elsewhere(client):
-    scene = load_scene("pool").with_resolution(96, 96)
-    killed = []
+def killer(client, killed):
+    """A progress hook that SIGKILLs the process of a worker running tiles, once."""
 
     def kill_a_busy_worker(done, total):
         if killed:
@@ -95,11 +95,33 @@ def test_a_killed_worker_s_tiles_are_rendered_again_elsewhere(client):
         os.kill(pid, signal.SIGKILL)
         killed.append(busy[0])
 
-    result = on_cluster(client, scene, tile_size=16, on_progress=kill_a_busy_worker)[0]
+    return kill_a_busy_worker
+
+
+def test_a_killed_worker_s_tiles_are_rendered_again_elsewhere(client):
+    scene = load_scene("pool").with_resolution(96, 96)
+    killed = []
+    result = on_cluster(client, scene, tile_size=16, on_progress=killer(client, killed))[0]
     assert killed
     assert_same_render(result, render(scene, "pool", threads=1))
     assert result.stats["distributed"]["tiles"] == 36
     client.wait_for_workers(2, timeout=60)  # the nanny restarts it for the next test
+
+
+def test_tiles_whose_workers_keep_dying_are_given_up_in_one_error(client):
+    scheduler = client.cluster.scheduler
+    allowed, scheduler.allowed_failures = scheduler.allowed_failures, 0
+    try:
+        with pytest.raises(WorkersLost, match="workers kept dying while rendering"):
+            on_cluster(
+                client,
+                load_scene("pool").with_resolution(96, 96),
+                tile_size=16,
+                on_progress=killer(client, []),
+            )
+    finally:
+        scheduler.allowed_failures = allowed
+    client.wait_for_workers(2, timeout=60)
 
 
 def test_the_scene_survives_the_death_of_the_only_worker_holding_it():

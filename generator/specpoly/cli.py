@@ -150,7 +150,7 @@ def _cluster(args: argparse.Namespace) -> Iterator[Any]:
 
     Dask is imported here, so that commands without ``--dask`` do not pay for it.
     """
-    from .distributed.cluster import ClusterAddress, ClusterError, connect
+    from .distributed.cluster import ClusterAddress, ClusterError, WorkersLost, connect
 
     if args.dask_timeout <= 0:
         raise CliError("--dask-timeout: must be positive")
@@ -166,11 +166,10 @@ def _cluster(args: argparse.Namespace) -> Iterator[Any]:
     try:
         with connect(address, args.dask_timeout, threads or 1) as client:
             yield client
+    except WorkersLost as error:
+        raise CliError(f"--dask {address.text}: {error}") from None
     except ClusterError as error:
-        text = str(error)
-        raise CliError(
-            f"--dask {text}" if text.startswith(address.text) else f"--dask {address.text}: {text}"
-        ) from None
+        raise CliError(f"--dask {error}") from None
 
 
 def cmd_verify(args: argparse.Namespace) -> int:

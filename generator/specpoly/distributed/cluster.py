@@ -15,7 +15,11 @@ LOCAL = "local"
 
 
 class ClusterError(Exception):
-    """A cluster that cannot be used: a bad address, no scheduler, no workers, lost tasks."""
+    """A cluster that cannot be used: a bad address, no scheduler, no workers; names the address."""
+
+
+class WorkersLost(ClusterError):
+    """A task given up because its workers kept dying (the scheduler's allowed failures)."""
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from rich.console import Console
 from ..render import RenderResult, check_chains, combine_tile_stats, frame_stats
 from ..scene.model import Scene
 from . import tiles as tiling
-from .cluster import ClusterError, worker_threads
+from .cluster import WorkersLost, worker_threads
 from .progress import ProgressHook, completed
 from .scene_payload import ScenePayload, cached_renderer
 
@@ -106,10 +106,13 @@ def render_frames(
 
     Raises:
         RenderError: a chain has no kernel, or a worker cannot render the scene.
-        ClusterError: a tile's workers kept dying (the scheduler's allowed failures).
+        WorkersLost: a tile's workers kept dying (the scheduler's allowed failures).
     """
     begin = time.perf_counter()
-    frames = list(scene.frames() if frames is None else frames)
+    # Once each, in order: a frame named twice would get twice its tiles.
+    frames = list(dict.fromkeys(scene.frames() if frames is None else frames))
+    if not frames:
+        return
     payload = ScenePayload.of(scene, source)
     check_chains(payload.data["chains"], source)
     width, height = scene.camera.width, scene.camera.height
@@ -135,7 +138,7 @@ def render_frames(
                 del pending[part.frame]
                 yield part.frame, _assembled(into, payload, tiles, begin, threads, workers)
     except KilledWorker as error:
-        raise ClusterError(f"workers kept dying while rendering ({error})") from None
+        raise WorkersLost(f"workers kept dying while rendering ({error})") from None
     finally:
         client.cancel([*futures, on_cluster])
 

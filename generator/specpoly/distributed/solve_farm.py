@@ -17,7 +17,7 @@ from rich.console import Console
 from .. import runtime
 from ..query import Query, QueryError
 from ..solve import solve
-from .cluster import ClusterError, worker_threads
+from .cluster import WorkersLost, worker_threads
 from .progress import ProgressHook, completed
 
 # Partitions per worker thread: enough to balance uneven queries and to lose little work when
@@ -77,7 +77,7 @@ def solve_queries(
 
     Raises:
         QueryError: a worker's runtime rejects a query.
-        ClusterError: a partition's workers kept dying (the scheduler's allowed failures).
+        WorkersLost: a partition's workers kept dying (the scheduler's allowed failures).
     """
     _, threads = worker_threads(client)
     size = partition_size or default_partition_size(len(queries), threads)
@@ -103,6 +103,6 @@ def solve_queries(
                 yield from ready.pop(following)
                 following += 1
     except KilledWorker as error:
-        raise ClusterError(f"workers kept dying while solving ({error})") from None
+        raise WorkersLost(f"workers kept dying while solving ({error})") from None
     finally:
         client.cancel(futures)
