@@ -81,10 +81,9 @@ TRANSFORMS = {
 }
 
 
-# slab is left out: its TT shading points cost seconds each (docs/rendering.md, "Limits").
-@pytest.mark.parametrize("name", ["pool", "ring", "glints"])
+@pytest.mark.parametrize("name", ["pool", "ring", "slab", "glints"])
 def test_path_counts_are_stable_under_rigid_and_scaling_transforms(name):
-    size = 12 if name == "ring" else 24  # two-vertex chains cost most
+    size = {"ring": 12, "slab": 8}.get(name, 24)  # two-vertex chains cost most
     scene = load_scene(name).with_resolution(size, size)
     base = render(scene, name, threads=2)
     assert sum(counts(base).values()) > 0

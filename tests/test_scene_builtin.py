@@ -82,7 +82,7 @@ def test_chains_and_resolutions(scenes):
     expected = {
         "pool": (["T"], 1, 512),
         "ring": (["R", "RR"], 2, 64),
-        "slab": (["TT"], 2, 32),
+        "slab": (["TT"], 2, 64),
         "glints": (["R"], 1, 256),
     }
     for name, (chains, length, size) in expected.items():
@@ -129,7 +129,7 @@ def test_slab(scenes):
     top, bottom = sorted(glass, key=lambda m: -m.positions[:, 2].mean())
     assert np.all(top.normals[:, 2] > 0) and np.all(bottom.normals[:, 2] < 0)
     assert top.positions[:, 2].min() > bottom.positions[:, 2].max()
-    assert len(top.triangles) + len(bottom.triangles) <= 5000
+    assert len(top.triangles) == len(bottom.triangles) == 512
     under = np.array([[x, y, -0.6] for x in (-0.9, 0, 0.9) for y in (-0.9, 0, 0.9)])
     assert np.all(in_view(scene.camera, under))
 

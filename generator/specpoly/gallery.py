@@ -15,8 +15,7 @@ from rich.console import Console
 from .render import PHASES, RenderResult, render, write_outputs
 from .scene import load_scene
 
-# slab is left out: its TT shading points cost seconds each (docs/rendering.md, "Limits").
-GALLERY_SCENES = ("pool", "ring", "glints")
+GALLERY_SCENES = ("pool", "ring", "slab", "glints")
 
 
 def _machine() -> str:

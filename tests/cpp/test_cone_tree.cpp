@@ -89,9 +89,17 @@ std::vector<ConeTriangle> random_triangles(std::mt19937& rng, int count, double 
 specpoly::Triangle to_triangle(const ConeTriangle& t) { return {t.p, t.n}; }
 
 // Tuples (by id) for which the exact solver returns at least one path.
+// Whether a path keeps its consecutive vertices min_segment apart (the renderer drops others).
+bool long_segments(const specpoly::Path& p, double min_segment) {
+  for (size_t i = 0; i + 1 < p.vertices.size(); ++i)
+    if (specpoly::length(p.vertices[i + 1].position - p.vertices[i].position) < min_segment)
+      return false;
+  return true;
+}
+
 std::set<Tuple> brute_force(const std::vector<const std::vector<ConeTriangle>*>& sets,
-                            const std::string& letters, const Vec& a, const Vec& b,
-                            long long* all) {
+                            const std::string& letters, const Vec& a, const Vec& b, long long* all,
+                            double min_segment) {
   std::set<Tuple> truth;
   specpoly::Query q;
   q.chain = letters;
@@ -114,7 +122,8 @@ std::set<Tuple> brute_force(const std::vector<const std::vector<ConeTriangle>*>&
     if (!repeat) {
       ++*all;
       try {
-        if (!specpoly::solve(q, specpoly::Precision::kDouble).paths.empty()) truth.insert(ids);
+        for (const specpoly::Path& p : specpoly::solve(q, specpoly::Precision::kDouble).paths)
+          if (long_segments(p, min_segment)) truth.insert(ids);
       } catch (const specpoly::QueryError&) {
       }
     }
@@ -126,11 +135,12 @@ std::set<Tuple> brute_force(const std::vector<const std::vector<ConeTriangle>*>&
 }
 
 std::set<Tuple> traversed(const std::vector<const ConeTree*>& trees, const std::string& letters,
-                          const Vec& a, const Vec& b, TraversalStats* stats) {
+                          const Vec& a, const Vec& b, TraversalStats* stats, int budget = 64) {
   std::set<Tuple> out;
   const size_t k = letters.size();
   specpoly::render::tuples(
-      trees, letters, a, b, [&](const int* ids) { out.insert(Tuple(ids, ids + k)); }, stats);
+      trees, letters, a, b, [&](const int* ids) { out.insert(Tuple(ids, ids + k)); }, stats,
+      budget);
   return out;
 }
 
@@ -233,6 +243,8 @@ struct Scenario {
   int pairs;                                    // brute force: random end points, and as many
                                                 // planted ones (0: planted paths only)
   int plants = 200;
+  specpoly::render::ConeTreeOptions options = {};
+  int budget = 64;  // refinement tests per tuple of triangles
 };
 
 struct Tally {
@@ -246,7 +258,7 @@ Tally check(const Scenario& s, std::mt19937& rng) {
   const int k = static_cast<int>(s.letters.size());
   std::vector<ConeTree> trees;
   std::vector<const std::vector<ConeTriangle>*> sets;
-  for (int i = 0; i < k; ++i) trees.emplace_back(s.sets[i]);
+  for (int i = 0; i < k; ++i) trees.emplace_back(s.sets[i], s.options);
   std::vector<const ConeTree*> tree_ptrs;
   for (int i = 0; i < k; ++i) {
     tree_ptrs.push_back(&trees[i]);
@@ -260,9 +272,10 @@ Tally check(const Scenario& s, std::mt19937& rng) {
       a = planted[pair % planted.size()].a;
       b = planted[pair % planted.size()].b;
     }
-    const std::set<Tuple> truth = brute_force(sets, s.letters, a, b, &tally.all);
+    const std::set<Tuple> truth =
+        brute_force(sets, s.letters, a, b, &tally.all, s.options.min_segment);
     TraversalStats stats;
-    const std::set<Tuple> seen = traversed(tree_ptrs, s.letters, a, b, &stats);
+    const std::set<Tuple> seen = traversed(tree_ptrs, s.letters, a, b, &stats, s.budget);
     EXPECT_EQ(static_cast<long long>(seen.size()), stats.tuples_tested);
     for (const Tuple& t : truth) {
       EXPECT_TRUE(seen.count(t)) << s.name << ": tuple with a path culled, first id " << t[0];
@@ -272,7 +285,7 @@ Tally check(const Scenario& s, std::mt19937& rng) {
   }
   int planted_seen = 0;
   for (const Planted& p : planted) {
-    const std::set<Tuple> seen = traversed(tree_ptrs, s.letters, p.a, p.b, nullptr);
+    const std::set<Tuple> seen = traversed(tree_ptrs, s.letters, p.a, p.b, nullptr, s.budget);
     planted_seen += static_cast<int>(seen.count(p.ids));
     EXPECT_TRUE(seen.count(p.ids)) << s.name << ": planted path culled, first id " << p.ids[0];
   }
@@ -344,6 +357,64 @@ TEST(ConeTree, TwoVerticesAreConservative) {
   check(
       {"RR random", "RR", {mirrors, mirrors}, {-2, -2, -2}, {2, 2, 2}, {-2, -2, -2}, {2, 2, 2}, 3},
       rng);
+}
+
+// Both faces of a slab in one tree, as the renderer builds it: pairs of touching triangles on
+// one face have whole spheres of directions between them, and only the shortest segment kept
+// (min_segment) separates them. Culling must stay conservative against brute force with the
+// same rule, and keep far fewer tuples than without it. It separates segments once min_segment
+// is several times the triangles' dilation (3e-6 of their size by default): the renderer's ray
+// epsilon, 1e-6 of the scene, is that for triangles a tenth of the scene; these are a third.
+TEST(ConeTree, TouchingTrianglesAreSeparatedByTheShortestSegment) {
+  std::mt19937 rng(41);
+  const auto top = heightfield(3, -1, 2, 0.3, 0.08, true, 1.5, 0);
+  const auto bottom = heightfield(3, -1, 2, -0.3, 0.08, false, 1.5, 100);
+  std::vector<ConeTriangle> glass = top;
+  glass.insert(glass.end(), bottom.begin(), bottom.end());
+  Scenario tt{"TT slab, one tree", "TT",         {glass, glass}, {-1, 1, -1},
+              {1, 2, 1},           {-1, -2, -1}, {1, -1, 1},     1};
+  tt.budget = 4096;
+  const Tally plain = check(tt, rng);
+  tt.name = "TT slab, min segment";
+  tt.options.min_segment = 1e-5;
+  const Tally separated = check(tt, rng);
+  EXPECT_LT(separated.ratio(), 0.5 * plain.ratio());
+  // Mirrors: a wavy floor and ceiling in one tree, and a glint-like query (both ends above).
+  const auto floor = heightfield(3, -1, 2, 0, 0.1, true, 1, 0);
+  const auto ceiling = heightfield(3, -1, 2, 1.2, 0.1, false, 1, 100);
+  std::vector<ConeTriangle> both = floor;
+  both.insert(both.end(), ceiling.begin(), ceiling.end());
+  Scenario rr{"RR floor/ceiling, min segment",
+              "RR",
+              {both, both},
+              {-1, 0.3, -1},
+              {1, 0.9, 1},
+              {-1, 0.3, -1},
+              {1, 0.9, 1},
+              3};
+  rr.options.min_segment = 1e-5;
+  check(rr, rng);
+  // Glint-like queries through the slab, both ends above it: brute force finds (next to) no
+  // path, and most touching pairs on the bottom face, reached from inside, go too.
+  specpoly::render::ConeTreeOptions options;
+  options.min_segment = 1e-5;
+  const ConeTree tree(glass, options);
+  const std::vector<const std::vector<ConeTriangle>*> sets = {&glass, &glass};
+  const ConeTree unseparated(glass);
+  long long all = 0, seen_count = 0, unseparated_count = 0;
+  for (int pair = 0; pair < 2; ++pair) {
+    const Vec a = random_in(rng, {-1, 1, -1}, {1, 2, 1}),
+              b = random_in(rng, {-1, 1, -1}, {1, 2, 1});
+    const std::set<Tuple> truth = brute_force(sets, "TT", a, b, &all, options.min_segment);
+    const std::set<Tuple> seen = traversed({&tree, &tree}, "TT", a, b, nullptr, 4096);
+    for (const Tuple& t : truth) EXPECT_TRUE(seen.count(t)) << "glint tuple culled " << t[0];
+    seen_count += static_cast<long long>(seen.size());
+    unseparated_count += static_cast<long long>(
+        traversed({&unseparated, &unseparated}, "TT", a, b, nullptr, 4096).size());
+  }
+  std::printf("[cone_tree] TT slab glints        tuples %7lld, visited %lld (without: %lld)\n", all,
+              seen_count, unseparated_count);
+  EXPECT_LT(seen_count, unseparated_count / 2);
 }
 
 TEST(ConeTree, LongerChainsKeepPlantedPaths) {

@@ -4,7 +4,7 @@
   up) over a diffuse floor 0.8 below; a point light high above; chains T.
 * ``ring``: an open mirror ring (radius 1, height 0.5, 24 segments) on a diffuse floor; a low
   point light to the side makes the cardioid-like caustic inside it; chains R and RR.
-* ``slab``: a coarse glass slab (int_ior 1.5, 4 x 4 cells per face) of two wavy faces, the top
+* ``slab``: a glass slab (int_ior 1.5, 16 x 16 cells per face) of two wavy faces, the top
   one's normals up and the bottom one's down, no side walls, above a diffuse floor; chains TT.
 * ``glints``: a plate of aluminium with 2500 small seeded bumps (150 x 150 cells) on a dark
   floor; camera and a distant light at mirror elevations so that it sparkles; chains R.
@@ -71,13 +71,13 @@ def ring() -> Scene:
 
 def slab() -> Scene:
     """A wavy glass slab over a floor: two refractions (chain TT)."""
-    # Coarse on purpose: TT solves cost ~3 ms per tuple and pairs on one smooth surface prune
-    # poorly, so each shading point costs seconds (docs/rendering.md, "Limits").
+    # 16 x 16 cells per face: the pair traversal (about 40 ms per shading point here, docs/
+    # rendering.md) costs more than the few TT solves that survive it.
     top = shapes.heightfield(
-        4, [shapes.Wave(0.03, 0.8, (1.0, 0.4), 0.5), shapes.Wave(0.02, 0.6, (-0.3, 1.0), 1.0)]
+        16, [shapes.Wave(0.03, 0.8, (1.0, 0.4), 0.5), shapes.Wave(0.02, 0.6, (-0.3, 1.0), 1.0)]
     )
     bottom = shapes.heightfield(
-        4, [shapes.Wave(0.025, 0.9, (0.6, -1.0), 2.0), shapes.Wave(0.015, 0.7, (1.0, 0.9), 0.2)]
+        16, [shapes.Wave(0.025, 0.9, (0.6, -1.0), 2.0), shapes.Wave(0.015, 0.7, (1.0, 0.9), 0.2)]
     )
     floor = _place(
         shapes.rectangle(1), "floor", transform.scale(1.8), transform.translate([0, 0, -0.6])
@@ -93,7 +93,7 @@ def slab() -> Scene:
             "floor": Material("floor", "diffuse", albedo=(0.8, 0.78, 0.72)),
         },
         lights=[PointLight((0.2, 0.1, 2.5), (12.0, 12.0, 12.0))],
-        camera=Camera((-0.1, -3.3, 2.9), (-0.15, 0.05, -0.45), (0.0, 0.0, 1.0), 45.0, 32, 32),
+        camera=Camera((-0.1, -3.3, 2.9), (-0.15, 0.05, -0.45), (0.0, 0.0, 1.0), 45.0, 64, 64),
         max_chain_length=2,
         chains=["TT"],
         name="slab",

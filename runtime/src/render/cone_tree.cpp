@@ -18,7 +18,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxChain = 16;      // longest chain tuples() takes
 constexpr int kSingleStack = 160;  // a median-split tree of n leaves is ceil(log2 n) deep
 constexpr int kPendingLeaves = 32;
-constexpr int kRefineBudget = 64;      // tests of pieces per tuple of triangles (tuples())
 constexpr double kSideMargin = 1e-7;   // on sines: a cap is strictly on one side beyond this
 constexpr double kPlaneMargin = 1e-9;  // relative: a point is off a plane beyond this
 
@@ -566,8 +565,12 @@ ConeTree::ConeTree(std::vector<ConeTriangle> triangles, const ConeTreeOptions& o
     const Vec centroid = (t.p[0] + t.p[1] + t.p[2]) * (1.0 / 3);
     const Vec mean = (t.n[0] + t.n[1] + t.n[2]) * (1.0 / 3);
     l.m_max = 0;
+    l.p = t.p;
+    l.reach = 0;
     for (int c = 0; c < 3; ++c) {
       l.q[c] = centroid + (t.p[c] - centroid) * grow;
+      // A point of q with barycentrics w is sum w p + 3 slack (sum w p - centroid).
+      l.reach = std::max(l.reach, length(l.q[c] - t.p[c]) * (1 + 1e-9) + 1e-300);
       l.m[c] = mean + (t.n[c] - mean) * grow;
       l.m_max = std::max(l.m_max, length(l.m[c]));
     }
@@ -792,6 +795,125 @@ NormalCone piece_cone(const Leaf& l) {
   return {axis, c, std::sqrt(std::max(0.0, 1 - c * c))};
 }
 
+// ---------------------------------------------------------------------------------------------
+// Segments between touching triangles. Their hull cones are whole spheres, yet on one smooth
+// surface every chord between them runs close to the surface, while the laws confine the segment
+// to caps that the chords miss: Snell keeps the direction on the denser side within
+// asin(thin / dense) of the normal, and a mirror sends a narrow cap of incoming directions into a
+// narrow cap. What makes the chords usable is the shortest segment the renderer keeps.
+
+// Whether no segment x -> y, x on `from` and y on `to` (both dilated), |y - x| >= min_segment,
+// points into the cap. x = x' + e and y = y' + f with x', y' on the exact triangles and |e|, |f|
+// within their reach; so if s . (y' - x') >= lo (<= 0) at the 9 vertex chords (hence on all
+// chords), then s . unit(y - x) >= (lo - reach_x - reach_y) / min_segment, and a cap whose
+// directions all lie below that holds none. Candidates for s: both triangles' planes, either way
+// (the chords between neighbours on a smooth surface stay between the two planes), and the cap's
+// reverse axis.
+bool segments_avoid(const Leaf& from, const Leaf& to, const Cap& cap, double min_segment) {
+  if (!(cap.cos > 0) || !(min_segment > 0)) return false;
+  Vec w[9];
+  double wmax = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      w[3 * i + j] = to.p[j] - from.p[i];
+      wmax = std::max(wmax, l1(w[3 * i + j]));
+    }
+  const double rounding = 1e-12 * wmax, reach = from.reach + to.reach + 2 * rounding;
+  auto separates = [&](const Vec& s) {
+    double lo = 0;
+    for (const Vec& v : w) lo = std::min(lo, dot(s, v));
+    // s . (y - x) >= lo - reach with lo <= 0, and |y - x| >= min_segment.
+    const double bound = (lo - reach) / min_segment;
+    // The largest s . d over the cap: 1 when s is inside it, else cos(angle(s, axis) - half).
+    const double c = dot(s, cap.axis);
+    const double top =
+        c >= cap.cos ? 1 : c * cap.cos + std::sqrt(std::max(0.0, 1 - c * c)) * cap.sin;
+    return top < bound;
+  };
+  const Vec mean = from.g + to.g;
+  const double lm = length(mean);
+  const Vec m = lm > 0 ? mean * (1 / lm) : mean;
+  for (const Vec& s : {from.g, -from.g, to.g, -to.g, m, -m, -cap.axis})
+    if (separates(s)) return true;
+  // Last, -axis moved into the half-spaces s . w >= 0 by cyclic projections (they converge into
+  // the intersection when it is not empty).
+  Vec pocs = -cap.axis;
+  for (int sweep = 0; sweep < 8; ++sweep) {
+    for (const Vec& v : w) {
+      const double d = dot(pocs, v), v2 = dot(v, v);
+      if (d < 0 && v2 > 0) pocs = pocs - v * (d / v2 * (1 + 1e-9));
+    }
+  }
+  const double lp = length(pocs);
+  return lp > 0 && separates(pocs * (1 / lp));
+}
+
+double half_angle(double cos, double sin) { return std::atan2(sin, cos); }
+
+Cap cap_of_angle(const Vec& axis, double angle) {
+  Cap c;
+  if (!(angle < kPi / 2)) return c;
+  c.axis = axis;
+  c.cos = std::cos(angle);
+  c.sin = std::sin(angle);
+  return c;
+}
+
+// Mirror directions of a cap about normals of a cone: reflection is the half-turn about n, and
+// half-turns about axes gamma apart differ by a rotation of 2 gamma.
+Cap reflected(const Cap& w, const NormalCone& n, double slack) {
+  if (!(w.cos > 0) || !(n.cos > 0)) return {};
+  const Vec axis = n.axis * (2 * dot(n.axis, w.axis)) - w.axis;
+  return cap_of_angle(axis, half_angle(w.cos, w.sin) + 2 * half_angle(n.cos, n.sin) + slack);
+}
+
+// Whether the laws of a tuple of triangles allow segments between consecutive ones of at least
+// min_segment. e[j]: the hull cones of directions between bounds j and j + 1 (bound 0 = a);
+// side_p / side_q as in vertex_may_hold.
+bool segments_may_hold(int k, const Leaf* const* leaf, const Node* const* nd,
+                       const std::string& letters, const Cap* e, const int* side_p,
+                       const int* side_q, double min_segment, const double* slack) {
+  if (!(min_segment > 0)) return true;
+  // Whether the direction from vertex i to its neighbour j (i +- 1) can lie in the cap; points
+  // (the ends) are not tested.
+  auto open = [&](int i, int j, const Cap& cap) {
+    return j < 0 || j >= k || !segments_avoid(*leaf[i], *leaf[j], cap, min_segment);
+  };
+  for (int i = 0; i < k; ++i) {
+    const NormalCone& n = nd[i]->shading;
+    if (letters[i] == 'R') {
+      if (!open(i, i + 1, reflected(negated(e[i]), n, slack[i]))) return false;
+      if (!open(i, i - 1, reflected(e[i + 1], n, slack[i]))) return false;
+      continue;
+    }
+    // Snell: sin theta_q = (n_p / n_q) sin theta_p, angles to the normal line. A narrow cap of
+    // one direction bounds its angle; the denser side's angle stays below asin(thin / dense)
+    // whatever the other does. n_p / n_q is 1 / eta with p in front, eta behind, and the larger
+    // of the two where the side is unknown (and n_q / n_p likewise).
+    const double eta = leaf[i]->eta;  // int / ext
+    const int front = side_p[i] != 0 ? side_p[i] : -side_q[i];
+    const double either = std::max(eta, 1 / eta);
+    const double ratio_q = front > 0 ? 1 / eta : (front < 0 ? eta : either);
+    const double ratio_p = front > 0 ? eta : (front < 0 ? 1 / eta : either);
+    const double beta = half_angle(n.cos, n.sin);
+    auto direction_open = [&](int j, const Cap& other, double r) {
+      double sin_other = 1;
+      if (other.cos > 0) {
+        const double off = std::acos(std::min(1.0, std::abs(dot(other.axis, n.axis))));
+        const double angle = off + half_angle(other.cos, other.sin) + beta;
+        if (angle < kPi / 2) sin_other = std::sin(angle);
+      }
+      const double x = r * sin_other;
+      if (!(x < 1)) return true;
+      const double angle = std::asin(x) + beta + (1 + r) * slack[i];
+      return open(i, j, cap_of_angle(n.axis, angle)) || open(i, j, cap_of_angle(-n.axis, angle));
+    };
+    if (!direction_open(i + 1, negated(e[i]), ratio_q)) return false;
+    if (!direction_open(i - 1, e[i + 1], ratio_p)) return false;
+  }
+  return true;
+}
+
 // A tuple of triangles (or pieces of them): the cones of directions between consecutive ones
 // (their hulls), and at every vertex the sides of its plane, the law and the plane of incidence.
 bool leaf_tuple_may_hold(int k, const Leaf* const* leaf, const NormalCone* cone,
@@ -831,8 +953,9 @@ bool leaf_tuple_may_hold(int k, const Leaf* const* leaf, const NormalCone* cone,
 // Splits the largest piece (bounding radius) into four at its edge midpoints, down to
 // kRefineDepth levels per triangle, until a tuple of pieces holds at the finest level (true) or
 // every piece is culled (false); past `budget` tests it gives up and answers true. Consecutive
-// vertices close together see each other under wide cones; pieces narrow them.
-constexpr int kRefineDepth = 3;
+// vertices close together see each other under wide cones; pieces narrow them (at 1/64 of a
+// triangle, the pairs through a wavy slab that survive drop from about 160 to 5 per point).
+constexpr int kRefineDepth = 6;
 
 double piece_radius(const Leaf& l) {
   const Vec c = (l.q[0] + l.q[1] + l.q[2]) * (1.0 / 3);
@@ -891,7 +1014,8 @@ bool refine(int k, const Leaf** leaf, NormalCone* cone, int* depth, const std::s
 }  // namespace
 
 void tuples(const std::vector<const ConeTree*>& trees, const std::string& letters, const Vec& a,
-            const Vec& b, const std::function<void(const int* ids)>& visit, TraversalStats* stats) {
+            const Vec& b, const std::function<void(const int* ids)>& visit, TraversalStats* stats,
+            int refine_budget) {
   const int k = static_cast<int>(trees.size());
   if (static_cast<int>(letters.size()) != k)
     throw std::invalid_argument("tuples: one law letter per tree");
@@ -923,6 +1047,12 @@ void tuples(const std::vector<const ConeTree*>& trees, const std::string& letter
   const Leaf* leaf[kMaxChain];
   Cap e[kMaxChain + 1];  // e[j]: directions from bound j to bound j + 1 (bound 0 = a, k + 1 = b)
   int ids[kMaxChain];
+  double min_segment = trees[0]->options().min_segment;
+  double slack[kMaxChain];
+  for (int i = 0; i < k; ++i) {
+    min_segment = std::min(min_segment, trees[i]->options().min_segment);
+    slack[i] = trees[i]->options().law_slack;
+  }
   while (stack.size() > base) {
     std::copy(stack.end() - k, stack.end(), nodes);
     stack.resize(stack.size() - k);
@@ -941,6 +1071,18 @@ void tuples(const std::vector<const ConeTree*>& trees, const std::string& letter
     e[0] = negated(cap_to_point(*trees[0], *nd[0], a));
     for (int j = 1; j < k; ++j) e[j] = cap_between(*trees[j - 1], *nd[j - 1], *trees[j], *nd[j]);
     e[k] = cap_to_point(*trees[k - 1], *nd[k - 1], b);
+    if (all_leaves) {
+      // First, as it is what separates touching triangles, the bulk of a smooth surface's pairs.
+      int side_p[kMaxChain], side_q[kMaxChain];
+      for (int i = 0; i < k; ++i) {
+        side_p[i] = i == 0 ? point_side(*leaf[i], a) : triangle_side(*leaf[i], *leaf[i - 1]);
+        side_q[i] = i == k - 1 ? point_side(*leaf[i], b) : triangle_side(*leaf[i], *leaf[i + 1]);
+      }
+      if (!segments_may_hold(k, leaf, nd, letters, e, side_p, side_q, min_segment, slack)) {
+        ++culled;
+        continue;
+      }
+    }
     bool ok = true;
     for (int i = 0; ok && i < k; ++i) {
       int sp = 0, sq = 0;
@@ -954,11 +1096,10 @@ void tuples(const std::vector<const ConeTree*>& trees, const std::string& letter
                         : (leaf[i + 1] ? triangle_side(*leaf[i], *leaf[i + 1])
                                        : box_side(*leaf[i], *nd[i + 1]));
       }
-      const double slack = trees[i]->options().law_slack;
-      ok = vertex_may_hold(letters[i], negated(e[i]), e[i + 1], *nd[i], leaf[i], sp, sq, slack);
+      ok = vertex_may_hold(letters[i], negated(e[i]), e[i + 1], *nd[i], leaf[i], sp, sq, slack[i]);
       // The plane of incidence, where the neighbours are points or triangles.
       if (ok && leaf[i] && P && Q)
-        ok = coplanar_may_hold(*leaf[i], P, i == 0 ? 1 : 3, Q, i == k - 1 ? 1 : 3, slack);
+        ok = coplanar_may_hold(*leaf[i], P, i == 0 ? 1 : 3, Q, i == k - 1 ? 1 : 3, slack[i]);
     }
     if (!ok) {
       culled += all_leaves;
@@ -969,14 +1110,12 @@ void tuples(const std::vector<const ConeTree*>& trees, const std::string& letter
       const Leaf* pieces[kMaxChain];
       NormalCone cones[kMaxChain];
       int depth[kMaxChain];
-      double slack[kMaxChain];
       for (int i = 0; i < k; ++i) {
         pieces[i] = leaf[i];
         cones[i] = nd[i]->shading;
         depth[i] = 0;
-        slack[i] = trees[i]->options().law_slack;
       }
-      int budget = kRefineBudget;
+      int budget = refine_budget;
       if (!refine(k, pieces, cones, depth, letters, a, b, slack, budget)) {
         ++culled;
         continue;

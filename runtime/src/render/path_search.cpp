@@ -1,15 +1,18 @@
 #include "specpoly/render/path_search.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "specpoly/chain_table.hpp"
 #include "specpoly/solver.hpp"
 
 namespace specpoly::render {
 
 namespace {
 
-std::unique_ptr<ConeTree> build_tree(const Scene& scene, bool conductors, bool dielectrics) {
+std::unique_ptr<ConeTree> build_tree(const Scene& scene, bool conductors, bool dielectrics,
+                                     double min_segment) {
   std::vector<ConeTriangle> triangles;
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
     const Material& m = scene.materials[scene.material_of[t]];
@@ -26,7 +29,23 @@ std::unique_ptr<ConeTree> build_tree(const Scene& scene, bool conductors, bool d
     triangles.push_back(c);
   }
   if (triangles.empty()) return nullptr;
-  return std::make_unique<ConeTree>(std::move(triangles));
+  ConeTreeOptions options;
+  options.min_segment = min_segment;
+  return std::make_unique<ConeTree>(std::move(triangles), options);
+}
+
+// Tests of pieces per tuple: one costs about as much as 256 flops of a chain's kernels (measured
+// on the ring's RR and the slab's TT), and the kernels are a fair proxy for a chain's solve.
+int refine_budget(const std::string& letters) {
+  const ChainKernels<double>* kernels = find_chain<double>(letters);
+  const int flops = kernels ? kernels->flops : 0;
+  return std::clamp(flops / 256, 64, 4096);
+}
+
+bool has_short_segment(const SpecularPath& p, double min_segment) {
+  for (size_t i = 0; i + 1 < p.vertices.size(); ++i)
+    if (length(p.vertices[i + 1] - p.vertices[i]) < min_segment) return true;
+  return false;
 }
 
 bool same_path(const SpecularPath& a, const SpecularPath& b, double tolerance) {
@@ -37,10 +56,12 @@ bool same_path(const SpecularPath& a, const SpecularPath& b, double tolerance) {
 
 }  // namespace
 
-SpecularSet::SpecularSet(const Scene& scene, bool dielectric_reflection, bool prune)
-    : reflecting_(build_tree(scene, true, dielectric_reflection)),
-      refracting_(build_tree(scene, false, true)),
-      prune_(prune) {}
+SpecularSet::SpecularSet(const Scene& scene, bool dielectric_reflection, bool prune,
+                         double min_segment)
+    : reflecting_(build_tree(scene, true, dielectric_reflection, min_segment)),
+      refracting_(build_tree(scene, false, true, min_segment)),
+      prune_(prune),
+      min_segment_(min_segment) {}
 
 void SpecularSet::enumerate(const std::string& letters, const Vec& a, const Vec& b,
                             const std::function<void(const int* ids)>& visit,
@@ -48,7 +69,7 @@ void SpecularSet::enumerate(const std::string& letters, const Vec& a, const Vec&
   std::vector<const ConeTree*> trees;
   for (char letter : letters) trees.push_back(tree(letter));
   if (prune_) {
-    tuples(trees, letters, a, b, visit, stats);
+    tuples(trees, letters, a, b, visit, stats, refine_budget(letters));
     return;
   }
   // Every tuple, odometer order; consecutive vertices on one flat triangle are impossible.
@@ -130,6 +151,7 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
             f.path.u.push_back(v.u);
             f.path.v.push_back(v.v);
           }
+          if (has_short_segment(f.path, set.min_segment())) continue;
           bool duplicate = false;
           for (const FoundPath& g : found) duplicate |= same_path(g.path, f.path, rays.epsilon());
           if (duplicate) continue;

@@ -197,8 +197,9 @@ Renderer::Renderer(Scene scene, RenderSettings settings)
   const double t0 = seconds_now();
   validate(scene_);
   rays_ = std::make_unique<EmbreeScene>(scene_);
-  specular_ =
-      std::make_unique<SpecularSet>(scene_, settings_.dielectric_reflection, settings_.prune);
+  // Segments shorter than the ray epsilon are below the scene's resolution.
+  specular_ = std::make_unique<SpecularSet>(scene_, settings_.dielectric_reflection,
+                                            settings_.prune, rays_->epsilon());
   seconds_setup_ = seconds_now() - t0;
 }
 

@@ -50,6 +50,12 @@ struct TraversalStats {
 struct ConeTreeOptions {
   double inside_slack = 1e-6;  // each triangle is dilated about its centroid by 1 + 3 * this
   double law_slack = 1e-5;     // tolerated deviation of a unit direction from the exact law
+  // Paths with two consecutive vertices closer than this are not wanted (the renderer drops
+  // them: below its ray epsilon). A positive value lets the traversal separate triangles that
+  // touch, which the cones of directions alone cannot: the segment between them then cannot be
+  // arbitrarily short, so its direction stays near the chords between the exact triangles. It
+  // takes effect once it is several times the dilation (3 inside_slack times a triangle's size).
+  double min_segment = 0;
 };
 
 class ConeTree {
@@ -86,9 +92,11 @@ class ConeTree {
     Vec half;   // box half extents
   };
   struct Leaf {
+    std::array<Vec, 3> p;  // the triangle as given
     std::array<Vec, 3> q;  // the dilated triangle
     std::array<Vec, 3> m;  // its vertex normals (extrapolated like the positions)
     double m_max;          // the largest |m[i]|
+    double reach;          // how far a point of q lies from p at most (the dilation)
     Vec g;                 // unit geometric normal
     double eta;
     int id;
@@ -120,13 +128,16 @@ class ConeTree {
 // a -> x1 -> ... -> xk -> b; visit gets the k ids (valid during the call). k = 1 is
 // ConeTree::single; k > 1 traverses tuples of nodes (a Path-Cuts-style dual traversal for k = 2),
 // always refining the internal node with the largest bounding sphere and testing every vertex's
-// law with the direction cones between consecutive bounds; a tuple of leaves is retested on
-// pieces of its triangles (split in four, up to three levels, at most 64 tests). Tuples with
+// law with the direction cones between consecutive bounds; a tuple of leaves is tested for
+// segments of at least ConeTreeOptions::min_segment, then retested on pieces of its triangles
+// (split in four, up to six levels, at most refine_budget tests: the solve a cull saves should
+// outweigh them, so costlier chains warrant more). Tuples with
 // equal consecutive ids are skipped; triangles sharing a vertex are rarely separated (their
 // direction cones are whole spheres). std::invalid_argument for a letter per tree missing, a null
 // tree, a letter other than R and T, or k > 16. Uses a thread_local stack (no allocation once
 // warm); safe to call concurrently and from within visit.
 void tuples(const std::vector<const ConeTree*>& trees, const std::string& letters, const Vec& a,
-            const Vec& b, const std::function<void(const int* ids)>& visit, TraversalStats* stats);
+            const Vec& b, const std::function<void(const int* ids)>& visit, TraversalStats* stats,
+            int refine_budget = 64);
 
 }  // namespace specpoly::render

@@ -19,8 +19,11 @@ namespace specpoly::render {
 class SpecularSet {
  public:
   // dielectric_reflection: dielectric triangles also hold R vertices. prune false: every tuple
-  // goes to the solver (the brute force that the hierarchy must agree with).
-  SpecularSet(const Scene& scene, bool dielectric_reflection, bool prune = true);
+  // goes to the solver (the brute force that the hierarchy must agree with). Paths with
+  // consecutive vertices closer than min_segment are dropped (ConeTreeOptions::min_segment).
+  SpecularSet(const Scene& scene, bool dielectric_reflection, bool prune = true,
+              double min_segment = 0);
+  double min_segment() const { return min_segment_; }
   const ConeTree* tree(char letter) const;  // nullptr if no triangle holds that law
   // Number of candidate tuples of a chain (the product of the letters' triangle counts).
   long long tuple_count(const std::string& letters) const;
@@ -31,6 +34,7 @@ class SpecularSet {
  private:
   std::unique_ptr<ConeTree> reflecting_, refracting_;
   bool prune_;
+  double min_segment_;
 };
 
 struct FoundPath {
@@ -43,7 +47,8 @@ struct SearchTimers {
 };
 
 // Paths light -> chain `letters` -> end, where end lies on triangle end_triangle (-1: none, as
-// for the camera). A path through a shared edge or vertex is returned once.
+// for the camera). A path through a shared edge or vertex is returned once; one with consecutive
+// vertices closer than set.min_segment() is not returned.
 std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
                                   const SpecularSet& set, const std::string& letters,
                                   const Vec& light, const Vec& end, int end_triangle,
