@@ -7,7 +7,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <exception>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -133,17 +135,26 @@ py::dict render(const Renderer& renderer, py::object tile_arg, int threads, py::
   bool interrupted = false;
   {
     py::gil_scoped_release release;
-    std::atomic<bool> finished{false};
+    // The worker wakes the poll when it ends, so a small tile does not wait out a poll period
+    // (a tile farm renders many of them).
+    std::mutex mutex;
+    std::condition_variable ended;
+    bool finished = false;
     std::thread worker([&] {
       try {
         image = renderer.render(tile, threads, &cancel, &rows_done, &stats);
       } catch (...) {
         failure = std::current_exception();
       }
+      const std::lock_guard<std::mutex> lock(mutex);
       finished = true;
+      ended.notify_one();
     });
-    while (!finished) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    while (true) {
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        if (ended.wait_for(lock, std::chrono::milliseconds(50), [&] { return finished; })) break;
+      }
       py::gil_scoped_acquire acquire;
       if (PyErr_CheckSignals() != 0) {
         PyErr_Clear();
