@@ -26,6 +26,12 @@ add_library(specpoly_runtime STATIC
   src/forward_trace.cpp
   src/bezout_lanes.cpp
   src/det_scan.cpp
+  src/batch_solver.cpp
+  src/batch_bench.cpp
+  src/batch/lane_stages.cpp
+  src/batch/stages_scalar.cpp
+  src/batch/stages_avx2.cpp
+  src/batch/stages_avx512.cpp
   src/render/cone_tree.cpp
   src/render/embree_scene.cpp
   src/render/path_measure.cpp
@@ -36,10 +42,25 @@ add_library(specpoly_runtime STATIC
   src/render/photon_reference.cpp
   src/render/obj_loader.cpp)
 target_include_directories(specpoly_runtime PUBLIC include ${SPECPOLY_ROOT}/generated)
+target_include_directories(specpoly_runtime PRIVATE src)
+# The batched stages are compiled once per instruction set, each file with its own flags, and
+# chosen at run time (batch/lane_stages.cpp); the rest of the library stays baseline x86-64.
+# No contraction into FMA: lane for lane, the kernels then round exactly as the scalar path
+# (built without FMA) does, so batched and scalar answers differ only through the root stage.
+set_source_files_properties(src/batch/stages_avx2.cpp PROPERTIES
+                            COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")
+# GCC 12 reports the deliberately undefined registers of its own avx512fintrin.h
+# (_mm512_undefined_*) as uninitialised once inlined; only that file gets the two warnings off.
+set_source_files_properties(src/batch/stages_avx512.cpp PROPERTIES
+                            COMPILE_OPTIONS
+                            "-mavx512f;-mavx2;-mfma;-ffp-contract=off;-Wno-uninitialized;-Wno-maybe-uninitialized")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(tinyobjloader REQUIRED)
+# xsimd is header-only; its CMake package drags in an xtl link target Debian does not ship.
+find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
+target_include_directories(specpoly_runtime PUBLIC ${XSIMD_INCLUDE_DIR})
 target_link_libraries(specpoly_runtime PUBLIC Eigen3::Eigen embree TBB::tbb tinyobjloader::tinyobjloader)
 target_compile_options(specpoly_runtime PRIVATE ${SPECPOLY_WARNINGS})
 if(SPECPOLY_FAST_MATH)

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake g++ ninja-build pkg-config libeigen3-dev libembree-dev libtbb-dev libtinyobjloader-dev libgtest-dev
-          python3-dev python3-venv clang-format)
+          libxsimd-dev python3-dev python3-venv clang-format)
 missing=()
 for p in "${packages[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

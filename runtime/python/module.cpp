@@ -63,6 +63,16 @@ void check_sqrt_table(const SqrtTable& table) {
   if (edge != 1.0) throw QueryError("sqrt_table: the last bin must end at 1");
 }
 
+BatchOptions batch_options(int threads, int batch, const std::string& lanes) {
+  if (threads < 0) throw QueryError("threads: must be >= 0 (0: all cores)");
+  if (batch <= 0) throw QueryError("batch: must be positive");
+  BatchOptions b;
+  b.threads = threads;
+  b.batch = batch;
+  b.arch = lanes == "none" ? "scalar" : lanes;
+  return b;
+}
+
 Options solver_options(Options o, const std::string& solver, int pieces, int iterations,
                        int dent_steps, double truncation, const SqrtTable& sqrt_table) {
   o.solver = parse_solver(solver);
@@ -308,17 +318,24 @@ PYBIND11_MODULE(_specpoly, m) {
       [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
          const Array& eta, const std::string& precision, int newton_steps, double inside_tolerance,
          double law_tolerance, const std::string& solver, int pieces, int iterations,
-         int dent_steps, double truncation, const SqrtTable& sqrt_table) {
+         int dent_steps, double truncation, const SqrtTable& sqrt_table, int threads, int batch,
+         const std::string& lanes) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Precision p = parse_precision(precision);
         const Options o =
             solver_options(make_options(newton_steps, inside_tolerance, law_tolerance), solver,
                            pieces, iterations, dent_steps, truncation, sqrt_table);
+        const BatchOptions b = batch_options(threads, batch, lanes);
         std::vector<Result> results;
-        results.reserve(queries.size());
         {
           py::gil_scoped_release release;
-          for (const Query& q : queries) results.push_back(solve(q, p, o));
+          if (lanes == "none") {
+            // The scalar solver tuple by tuple, for comparisons with the batched stages.
+            results.reserve(queries.size());
+            for (const Query& q : queries) results.push_back(solve(q, p, o));
+          } else {
+            results = solve_batch(queries, p, o, b);
+          }
         }
         py::list out;
         for (const Result& r : results) out.append(to_python(r));
@@ -329,7 +346,51 @@ PYBIND11_MODULE(_specpoly, m) {
       py::arg("inside_tolerance") = -1.0, py::arg("law_tolerance") = -1.0,
       py::arg("solver") = "auto", py::arg("pieces") = Options{}.pieces,
       py::arg("iterations") = Options{}.iterations, py::arg("dent_steps") = Options{}.dent_steps,
-      py::arg("truncation") = Options{}.truncation, py::arg("sqrt_table") = SqrtTable{});
+      py::arg("truncation") = Options{}.truncation, py::arg("sqrt_table") = SqrtTable{},
+      py::arg("threads") = 0, py::arg("batch") = BatchOptions{}.batch, py::arg("lanes") = "auto",
+      "Solves N tuples of one chain (numpy arrays: starts (N,3), ends (N,3), triangles "
+      "(N,k,2,3,3), eta (N,k)) through the batch API: SIMD lanes (lanes: auto, avx512, avx2, "
+      "scalar; none: the scalar solver tuple by tuple) and threads (0: all cores).");
+
+  m.def(
+      "batch_arch", [](const std::string& lanes) { return batch_arch(lanes); },
+      py::arg("lanes") = "auto", "The SIMD architecture that lanes='auto' picks here.");
+  m.def(
+      "batch_lanes",
+      [](const std::string& precision, const std::string& lanes) {
+        return batch_lanes(parse_precision(precision), lanes);
+      },
+      py::arg("precision") = "double", py::arg("lanes") = "auto");
+
+  m.def(
+      "bench_batch",
+      [](const std::string& chain, const Array& starts, const Array& ends, const Array& triangles,
+         const Array& eta, const std::string& precision, int repeats, int threads, int batch,
+         const std::string& lanes, const std::string& solver) {
+        const auto queries = make_queries(chain, starts, ends, triangles, eta);
+        const Options o =
+            solver_options(make_options(-1, -1, -1), solver, Options{}.pieces, Options{}.iterations,
+                           Options{}.dent_steps, Options{}.truncation, SqrtTable{});
+        const BatchOptions b = batch_options(threads, batch, lanes);
+        const BenchResult r = [&] {
+          py::gil_scoped_release release;
+          return bench_batch(queries, parse_precision(precision), o, b, repeats);
+        }();
+        py::dict d;
+        d["us_per_tuple"] = r.us_per_tuple;
+        py::dict phases;
+        for (const auto& [name, us] : r.phases) phases[py::str(name)] = us;
+        d["phases"] = phases;
+        d["tuples"] = r.tuples;
+        d["repeats"] = r.repeats;
+        d["paths"] = r.paths;
+        return d;
+      },
+      py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),
+      py::arg("precision") = "double", py::arg("repeats") = 5, py::arg("threads") = 1,
+      py::arg("batch") = BatchOptions{}.batch, py::arg("lanes") = "auto",
+      py::arg("solver") = "auto",
+      "Wall µs per tuple of the batch API (all threads), and thread-µs per tuple by stage.");
 
   m.def(
       "bench",

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "specpoly/batch_solver.hpp"
 #include "specpoly/query.hpp"
 
 namespace specpoly {
@@ -21,5 +22,10 @@ struct BenchResult {
 
 BenchResult bench(const std::vector<Query>& queries, Precision precision, const Options& options,
                   int repeats);
+
+// The batch API on the same tuples: us_per_tuple is wall time over all threads per tuple; the
+// phases are thread-seconds per tuple (their sum exceeds the wall time with several threads).
+BenchResult bench_batch(const std::vector<Query>& queries, Precision precision,
+                        const Options& options, const BatchOptions& batch, int repeats);
 
 }  // namespace specpoly

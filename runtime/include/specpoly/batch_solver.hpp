@@ -1,0 +1,34 @@
+// Solving many tuples of one chain in one call: SIMD lanes across tuples, threads across batches.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "specpoly/query.hpp"
+
+namespace specpoly {
+
+struct BatchOptions {
+  int threads = 0;            // 0: all cores
+  int batch = 256;            // tuples per task handed to a thread
+  std::string arch = "auto";  // SIMD lanes: auto, avx512, avx2 or scalar (one lane)
+};
+
+// Seconds spent in each stage, summed over threads (filled only when asked for: the clock reads
+// are per chunk of tuples, a few nanoseconds per tuple).
+struct BatchTimes {
+  double pack = 0, coefficients = 0, bezout = 0, determinant = 0, roots = 0, validation = 0;
+};
+
+// Results in query order, the same paths as solve() up to rounding. Every query must name the
+// same chain. Chains with unrolled kernels (one vertex) run the batched stages; others, and the
+// bisection and QZ solvers, solve tuple by tuple, spread over the threads alike.
+std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision precision,
+                                const Options& options = {}, const BatchOptions& batch = {},
+                                BatchTimes* times = nullptr);
+
+// The SIMD architecture that arch "auto" stands for on this processor, and its lanes.
+std::string batch_arch(const std::string& arch = "auto");
+int batch_lanes(Precision precision, const std::string& arch = "auto");
+
+}  // namespace specpoly

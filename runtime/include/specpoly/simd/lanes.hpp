@@ -1,0 +1,80 @@
+// One vocabulary for "a value per lane" over plain scalars and xsimd batches, so that the batched
+// stages are written once and the scalar fallback is the same template at one lane.
+//
+// Everything here is a template on the lane type: the per-architecture translation units compile
+// these with their own instruction sets, and a template instantiated on an xsimd batch of one
+// architecture never collides with another architecture's (or the scalar build's) symbols.
+#pragma once
+
+#include <cmath>
+#include <type_traits>
+#include <xsimd/xsimd.hpp>
+
+namespace specpoly::simd {
+
+// Lanes<B>: B is float, double or an xsimd::batch of them.
+template <typename B, typename = void>
+struct Lanes {
+  using Scalar = B;
+  using Mask = bool;
+  static constexpr int kSize = 1;
+  static B load(const Scalar* p) { return *p; }
+  static Mask load_mask(const bool* p) { return *p; }
+  static void store(B v, Scalar* p) { *p = v; }
+  static B select(Mask m, B a, B b) { return m ? a : b; }
+  static bool any(Mask m) { return m; }
+  static bool all(Mask m) { return m; }
+  static B abs(B v) { return std::abs(v); }
+  static B sqrt(B v) { return std::sqrt(v); }
+  static B min(B a, B b) { return a < b ? a : b; }
+  static B max(B a, B b) { return a > b ? a : b; }
+  static B fma(B a, B b, B c) { return a * b + c; }
+  static B newton_step(B f, B df) { return f / df; }
+  static Scalar lane(B v, int) { return v; }
+  static bool lane(Mask m, int) { return m; }
+  static Mask none() { return false; }
+};
+
+template <typename B>
+struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
+  using Scalar = typename B::value_type;
+  using Mask = typename B::batch_bool_type;
+  static constexpr int kSize = static_cast<int>(B::size);
+  static B load(const Scalar* p) { return B::load_unaligned(p); }
+  static Mask load_mask(const bool* p) { return Mask::load_unaligned(p); }
+  static void store(B v, Scalar* p) { v.store_unaligned(p); }
+  static B select(Mask m, B a, B b) { return xsimd::select(m, a, b); }
+  static bool any(Mask m) { return xsimd::any(m); }
+  static bool all(Mask m) { return xsimd::all(m); }
+  static B abs(B v) { return xsimd::abs(v); }
+  static B sqrt(B v) { return xsimd::sqrt(v); }
+  static B min(B a, B b) { return xsimd::min(a, b); }
+  static B max(B a, B b) { return xsimd::max(a, b); }
+  // A fused multiply-add where the architecture has one (the root stage's Horner steps; the
+  // generated kernels are compiled without contraction, to round as the scalar path does).
+  static B fma(B a, B b, B c) { return xsimd::fma(a, b, c); }
+  // f / df for a Newton step, which tolerates a relative error far above rounding: AVX-512's
+  // 14-bit reciprocal estimate with one Newton-Raphson refinement (28 bits) costs a few cycles of
+  // throughput where a 512-bit division costs 16. Elsewhere the estimate is a division anyway.
+  static B newton_step(B f, B df) {
+    if constexpr (std::is_same<typename B::arch_type, xsimd::avx512f>::value) {
+      const B r = xsimd::reciprocal(df);
+      return f * (r * (B(2) - df * r));
+    } else {
+      return f / df;
+    }
+  }
+  static Scalar lane(B v, int i) {
+    alignas(64) Scalar tmp[kSize];
+    v.store_aligned(tmp);
+    return tmp[i];
+  }
+  static bool lane(Mask m, int i) {
+    alignas(64) bool tmp[kSize];
+    m.store_aligned(tmp);
+    return tmp[i];
+  }
+  static Mask none() { return Mask(false); }
+};
+
+}  // namespace specpoly::simd

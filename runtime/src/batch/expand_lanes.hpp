@@ -1,0 +1,172 @@
+// The stages of the expand solver (coefficients, Bézout, determinant, roots of det R(v)) on a
+// LaneBlock, with the lane type B as the generated kernels' Scalar: an xsimd batch in the
+// per-architecture translation units, float or double in the scalar fallback. Included by exactly
+// those translation units, each of which calls SPECPOLY_DEFINE_LANE_STAGES once.
+#pragma once
+
+#include <limits>
+
+#include "batch/lane_block.hpp"
+#include "registry.hpp"
+#include "specpoly/simd/lane_roots.hpp"
+#include "specpoly/simd/lanes.hpp"
+
+namespace specpoly::batch {
+
+template <typename B>
+struct Block {
+  using L = simd::Lanes<B>;
+  using S = typename L::Scalar;
+  static B load(const S* base, int k) { return L::load(base + k * L::kSize); }
+  static void store(B v, S* base, int k) { L::store(v, base + k * L::kSize); }
+};
+
+// Normalises c[0..n) to unit largest magnitude per lane (the scalar path does the same: each
+// polynomial may be scaled freely, and unit size keeps float away from overflow); returns the
+// lanes where c is not identically zero.
+template <typename B>
+typename simd::Lanes<B>::Mask normalise(B* c, int n) {
+  using L = simd::Lanes<B>;
+  B m(0);
+  for (int k = 0; k < n; ++k) m = L::max(m, L::abs(c[k]));
+  const typename L::Mask nonzero = m > B(0);
+  // A division, not a multiplication by the inverse: the scalar path divides, and the batched
+  // coefficients must agree with it to rounding.
+  const B div = L::select(nonzero, m, B(1));
+  for (int k = 0; k < n; ++k) c[k] = c[k] / div;
+  return nonzero;
+}
+
+template <typename B, typename K>
+struct ExpandLanes {
+  using L = simd::Lanes<B>;
+  using S = typename L::Scalar;
+  using M = typename L::Mask;
+  using Io = Block<B>;
+
+  static void set_flags(LaneBlock<S>& blk, M mask, unsigned char flag) {
+    for (int i = 0; i < L::kSize; ++i)
+      if (L::lane(mask, i)) blk.flags[i] |= flag;
+  }
+
+  static void coefficients(LaneBlock<S>& blk) {
+    B in[K::kInputCount], a[K::kTermsA], b[K::kTermsB], scratch[K::kScratch + 1];
+    for (int k = 0; k < K::kInputCount; ++k) in[k] = Io::load(blk.in, k);
+    K::template coefficients<B>(in, a, b, scratch);
+    const M a_ok = normalise(a, K::kTermsA), b_ok = normalise(b, K::kTermsB);
+    // The numerical u-degree: terms at rounding-noise level do not count. Full degree needs one
+    // term of the top u-power above noise; other lanes are rebuilt by the scalar path.
+    const B noise(S(64) * std::numeric_limits<S>::epsilon());
+    M full = L::none();
+    for (int t = 0; t < K::kTermsA; ++t)
+      if (K::kExpA[t][0] == K::kSize) full = full || L::abs(a[t]) > noise;
+    for (int t = 0; t < K::kTermsB; ++t)
+      if (K::kExpB[t][0] == K::kSize) full = full || L::abs(b[t]) > noise;
+    for (int i = 0; i < L::kSize; ++i) blk.flags[i] = kLaneOk;
+    const M degenerate = !(a_ok && b_ok);
+    set_flags(blk, degenerate, kLaneDegenerate);
+    set_flags(blk, !degenerate && !full, kLaneReduced);
+    for (int t = 0; t < K::kTermsA; ++t) Io::store(a[t], blk.a, t);
+    for (int t = 0; t < K::kTermsB; ++t) Io::store(b[t], blk.b, t);
+  }
+
+  static constexpr int kEntries = K::kSize * K::kSize * (K::kEntryDegree + 1);
+
+  static void bezout(LaneBlock<S>& blk) {
+    B a[K::kTermsA], b[K::kTermsB], r[kEntries], scratch[K::kScratch + 1];
+    for (int t = 0; t < K::kTermsA; ++t) a[t] = Io::load(blk.a, t);
+    for (int t = 0; t < K::kTermsB; ++t) b[t] = Io::load(blk.b, t);
+    K::template bezout<B>(a, b, r, scratch);
+    for (int k = 0; k < kEntries; ++k) Io::store(r[k], blk.r, k);
+  }
+
+  static void determinant(LaneBlock<S>& blk) {
+    B r[kEntries], det[K::kDetDegree + 1], scratch[K::kScratch + 1];
+    for (int k = 0; k < kEntries; ++k) r[k] = Io::load(blk.r, k);
+    K::template determinant<B>(r, det, scratch);
+    const M nonzero = normalise(det, K::kDetDegree + 1);
+    set_flags(blk, !nonzero, kLaneDetZero);
+    for (int k = 0; k <= K::kDetDegree; ++k) Io::store(det[k], blk.det, k);
+  }
+
+  static void roots(LaneBlock<S>& blk) {
+    B det[K::kDetDegree + 1];
+    for (int k = 0; k <= K::kDetDegree; ++k) det[k] = Io::load(blk.det, k);
+    const B slack(blk.slack);
+    simd::LaneRootsOut<B, K::kDetDegree> out;
+    simd::lane_roots<K::kDetDegree>(det, -slack, B(1) + slack, out);
+    for (int i = 0; i < L::kSize; ++i) {
+      blk.root_count[i] = out.count[i];
+      for (int r = 0; r < out.count[i]; ++r) blk.roots[i][r] = out.roots[i][r];
+      if (out.fallback[i]) blk.flags[i] |= kLaneRootsScalar;
+    }
+  }
+};
+
+// The generated namespace of one chain as a type, for ExpandLanes.
+#define SPECPOLY_LANE_CHAIN(C)                                                     \
+  struct LaneChain_##C {                                                           \
+    static constexpr int kInputCount = generated::chain_##C::kInputCount;          \
+    static constexpr int kTermsA = generated::chain_##C::kTermsA;                  \
+    static constexpr int kTermsB = generated::chain_##C::kTermsB;                  \
+    static constexpr const int (&kExpA)[kTermsA][2] = generated::chain_##C::kExpA; \
+    static constexpr const int (&kExpB)[kTermsB][2] = generated::chain_##C::kExpB; \
+    static constexpr int kSize = generated::chain_##C::kSize;                      \
+    static constexpr int kEntryDegree = generated::chain_##C::kEntryDegree;        \
+    static constexpr int kDetDegree = generated::chain_##C::kDetDegree;            \
+    static constexpr int kScratch = generated::chain_##C::kScratch;                \
+    static constexpr bool kExpand = generated::chain_##C::kExpand;                 \
+    template <typename T>                                                          \
+    static void coefficients(const T* in, T* a, T* b, T* t) {                      \
+      generated::chain_##C::coefficients<T>(in, a, b, t);                          \
+    }                                                                              \
+    template <typename T>                                                          \
+    static void bezout(const T* a, const T* b, T* r, T* t) {                       \
+      if constexpr (kExpand) generated::chain_##C::kBezout<T>(a, b, r, t);         \
+    }                                                                              \
+    template <typename T>                                                          \
+    static void determinant(const T* r, T* det, T* t) {                            \
+      if constexpr (kExpand) generated::chain_##C::kDeterminant<T>(r, det, t);     \
+    }                                                                              \
+  };
+
+SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CHAIN)
+
+enum Stage { kCoefficients, kBezout, kDeterminant, kRoots };
+
+// One dispatch case per chain with unrolled kernels; the others never reach the batched stages.
+#define SPECPOLY_LANE_CASE(C)                        \
+  if (chain == index) {                              \
+    if constexpr (LaneChain_##C::kExpand) {          \
+      using E = ExpandLanes<B, LaneChain_##C>;       \
+      if constexpr (kStage == kCoefficients) {       \
+        E::coefficients(blk);                        \
+      } else if constexpr (kStage == kBezout) {      \
+        E::bezout(blk);                              \
+      } else if constexpr (kStage == kDeterminant) { \
+        E::determinant(blk);                         \
+      } else {                                       \
+        E::roots(blk);                               \
+      }                                              \
+    }                                                \
+    return;                                          \
+  }                                                  \
+  ++index;
+
+template <typename B, int kStage>
+void run_stage(int chain, LaneBlock<typename simd::Lanes<B>::Scalar>& blk) {
+  int index = 0;
+  SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CASE)
+}
+
+template <typename B>
+LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
+  return {arch,
+          simd::Lanes<B>::kSize,
+          &run_stage<B, kCoefficients>,
+          &run_stage<B, kBezout>,
+          &run_stage<B, kDeterminant>,
+          &run_stage<B, kRoots>};
+}
+
+}  // namespace specpoly::batch

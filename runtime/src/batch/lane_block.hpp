@@ -1,0 +1,54 @@
+// The structure-of-arrays block that the batched stages of the expand solver share: up to
+// kMaxLanes tuples of one chain, value k of lane i at [k * lanes + i], so that one aligned load
+// gives value k for every lane of a SIMD batch.
+//
+// This header is what the per-architecture translation units see of the runtime: plain arrays
+// and function pointers, no library types, so that they instantiate nothing but templates on
+// their own batch types (a non-template inline function compiled with AVX-512 could otherwise be
+// the copy the linker keeps for the whole program).
+#pragma once
+
+#include "specpoly/chain_table.hpp"
+
+namespace specpoly::batch {
+
+inline constexpr int kMaxLanes = 16;  // AVX-512 floats
+
+// Per-lane outcome of the batched stages.
+enum LaneFlag : unsigned char {
+  kLaneOk = 0,
+  kLaneDegenerate = 1,   // a or b vanished: no isolated solutions
+  kLaneReduced = 2,      // the numerical u-degree dropped: the lane goes the scalar way
+  kLaneDetZero = 4,      // det R(v) vanished for every v: a and b share a curve
+  kLaneRootsScalar = 8,  // det R(v) has roots the lanes cannot isolate: find_roots takes it
+};
+
+template <typename Scalar>
+struct LaneBlock {
+  int lanes = 1;     // SIMD width of the stages that fill this block
+  Scalar slack = 0;  // the inside-triangle slack: roots are sought on [-slack, 1 + slack]
+  alignas(64) Scalar in[Capacity::kInputs * kMaxLanes];
+  alignas(64) Scalar a[Capacity::kTerms * kMaxLanes];
+  alignas(64) Scalar b[Capacity::kTerms * kMaxLanes];
+  alignas(64) Scalar
+      r[Capacity::kExpandSize * Capacity::kExpandSize * (Capacity::kEntryDegree + 1) * kMaxLanes];
+  alignas(64) Scalar det[(Capacity::kDetDegree + 1) * kMaxLanes];
+  Scalar roots[kMaxLanes][Capacity::kDetDegree];  // per lane, ascending
+  int root_count[kMaxLanes];
+  unsigned char flags[kMaxLanes];
+};
+
+// The batched stages of one architecture, for chain `chain` (its index in
+// SPECPOLY_FOR_EACH_CHAIN; only chains with unrolled kernels). Each reads what the one before
+// wrote into the block.
+template <typename Scalar>
+struct LaneStages {
+  const char* arch;
+  int lanes;
+  void (*coefficients)(int chain, LaneBlock<Scalar>& block);
+  void (*bezout)(int chain, LaneBlock<Scalar>& block);
+  void (*determinant)(int chain, LaneBlock<Scalar>& block);
+  void (*roots)(int chain, LaneBlock<Scalar>& block);
+};
+
+}  // namespace specpoly::batch

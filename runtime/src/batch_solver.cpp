@@ -1,0 +1,252 @@
+// The batch API: tuples of one chain in SIMD lanes (structure of arrays), chunks of tuples over
+// TBB threads.
+//
+// A chunk of up to kChunk tuples goes through each stage before the next one starts, like the
+// scalar benchmark's blocks: states stay in cache and a stage is timed with two clock reads per
+// chunk. Within a chunk, tuples fill lane groups of the architecture's width. Packing (geometry
+// normalisation) and the final polish and physics check stay per tuple and reuse the scalar
+// phases, so a lane's answer differs from solve()'s only by the rounding of the batched stages.
+#include "specpoly/batch_solver.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "batch/lane_stages.hpp"
+#include "specpoly/chain_table.hpp"
+#include "specpoly/phases.hpp"
+#include "specpoly/solver.hpp"
+
+namespace specpoly {
+namespace {
+
+using batch::LaneBlock;
+using batch::LaneStages;
+
+constexpr int kChunk = 32;
+
+int chain_index(const std::string& name) {
+  const std::vector<std::string> names = generated_chains();
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+using Clock = std::chrono::steady_clock;
+
+// Per thread: a chunk's tuple states and lane groups, allocated once.
+template <typename Scalar>
+struct Work {
+  explicit Work(int lanes) : groups((kChunk + lanes - 1) / lanes) {
+    for (auto& g : groups) g = std::make_unique<LaneBlock<Scalar>>();
+  }
+  std::vector<std::unique_ptr<LaneBlock<Scalar>>> groups;
+  TupleState<Scalar> states[kChunk];
+  std::optional<Phases<Scalar>> phases[kChunk];
+  BatchTimes times;
+};
+
+template <typename Scalar>
+class ChunkSolver {
+ public:
+  ChunkSolver(const LaneStages<Scalar>& stages, int chain, const Options& options)
+      : stages_(stages), chain_(chain), options_(options) {}
+
+  void solve(const Query* queries, int count, Result* out, Work<Scalar>& w, bool timed) const {
+    const int lanes = stages_.lanes;
+    const int groups = (count + lanes - 1) / lanes;
+    auto t = Clock::now();
+    auto lap = [&](double& seconds) {
+      if (!timed) return;
+      const auto now = Clock::now();
+      seconds += std::chrono::duration<double>(now - t).count();
+      t = now;
+    };
+    for (int i = 0; i < count; ++i) {
+      w.phases[i].emplace(queries[i], options_);
+      w.phases[i]->pack(w.states[i]);
+    }
+    for (int g = 0; g < groups; ++g) transpose_in(w, g, count);
+    lap(w.times.pack);
+    for (int g = 0; g < groups; ++g) stages_.coefficients(chain_, *w.groups[g]);
+    lap(w.times.coefficients);
+    for (int g = 0; g < groups; ++g) stages_.bezout(chain_, *w.groups[g]);
+    lap(w.times.bezout);
+    for (int g = 0; g < groups; ++g) stages_.determinant(chain_, *w.groups[g]);
+    lap(w.times.determinant);
+    for (int g = 0; g < groups; ++g) stages_.roots(chain_, *w.groups[g]);
+    // Lanes whose roots the subdivision could not isolate run find_roots (this file is compiled
+    // for the baseline processor, like the scalar path).
+    for (int i = 0; i < count; ++i) {
+      LaneBlock<Scalar>& blk = *w.groups[i / lanes];
+      const int lane = i % lanes;
+      if ((blk.flags[lane] & (batch::kLaneRootsScalar | batch::kLaneReduced |
+                              batch::kLaneDegenerate)) != batch::kLaneRootsScalar)
+        continue;
+      TupleState<Scalar>& s = w.states[i];
+      const int degree = s.kernels->det_degree;
+      for (int k = 0; k <= degree; ++k) s.det[k] = blk.det[k * lanes + lane];
+      s.det_degree = degree;
+      w.phases[i]->roots(s);
+      blk.root_count[lane] = s.v_count;
+      for (int r = 0; r < s.v_count; ++r) blk.roots[lane][r] = s.v_roots[r];
+    }
+    lap(w.times.roots);
+    for (int i = 0; i < count; ++i) {
+      finish(*w.phases[i], w.states[i], *w.groups[i / lanes], i % lanes);
+      out[i] = std::move(w.states[i].result);
+    }
+    lap(w.times.validation);
+  }
+
+ private:
+  // Lane i of group g takes tuple g * lanes + i; lanes past the last tuple repeat it, so that
+  // they compute on valid data (their answers are dropped).
+  void transpose_in(Work<Scalar>& w, int g, int count) const {
+    const int lanes = stages_.lanes;
+    LaneBlock<Scalar>& blk = *w.groups[g];
+    blk.lanes = lanes;
+    blk.slack = Scalar(w.phases[0]->inside_tolerance());
+    const int n = w.states[0].kernels->input_count;
+    for (int i = 0; i < lanes; ++i) {
+      const int tuple = std::min(g * lanes + i, count - 1);
+      const Scalar* in = w.states[tuple].in;
+      for (int k = 0; k < n; ++k) blk.in[k * lanes + i] = in[k];
+    }
+  }
+
+  // The rest of a lane's solve on the scalar state: a lane whose u-degree dropped goes the
+  // scalar way from its coefficients; the others take the batched determinant and roots.
+  void finish(const Phases<Scalar>& ph, TupleState<Scalar>& s, const LaneBlock<Scalar>& blk,
+              int lane) const {
+    const int lanes = blk.lanes;
+    const unsigned char flags = blk.flags[lane];
+    if (flags & batch::kLaneReduced) {
+      ph.coefficients(s);
+      ph.bezout(s);
+      ph.determinant(s);
+      ph.roots(s);
+      ph.validate(s);
+      return;
+    }
+    const ChainKernels<Scalar>& k = *s.kernels;
+    SolveStats& stats = s.result.stats;
+    for (int t = 0; t < k.terms_a; ++t) s.a[t] = blk.a[t * lanes + lane];
+    for (int t = 0; t < k.terms_b; ++t) s.b[t] = blk.b[t * lanes + lane];
+    s.v_count = 0;
+    if (flags & batch::kLaneDegenerate) {
+      stats.degenerate = true;
+      s.det_degree = -1;
+      return;
+    }
+    stats.bezout_size = k.size;
+    s.full_degree = true;
+    s.det_degree = k.det_degree;
+    for (int i = 0; i <= k.det_degree; ++i) s.det[i] = blk.det[i * lanes + lane];
+    stats.degenerate = (flags & batch::kLaneDetZero) != 0;
+    s.v_count = blk.root_count[lane];
+    for (int r = 0; r < s.v_count; ++r) s.v_roots[r] = blk.roots[lane][r];
+    stats.v_roots = s.v_count;
+    int degree = s.det_degree;
+    while (degree > 0 && s.det[degree] == Scalar(0)) --degree;
+    stats.det_degree = degree;
+    ph.validate(s);
+  }
+
+  const LaneStages<Scalar>& stages_;
+  int chain_;
+  const Options& options_;
+};
+
+void add_times(BatchTimes& into, const BatchTimes& t) {
+  into.pack += t.pack;
+  into.coefficients += t.coefficients;
+  into.bezout += t.bezout;
+  into.determinant += t.determinant;
+  into.roots += t.roots;
+  into.validation += t.validation;
+}
+
+// Runs body(begin, end) over [0, n) in tasks of `grain` on `threads` threads (0: all cores).
+template <typename Body>
+void parallel_ranges(size_t n, int grain, int threads, const Body& body) {
+  const int concurrency =
+      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (concurrency == 1 || n <= size_t(grain)) {
+    body(size_t(0), n);
+    return;
+  }
+  tbb::task_arena arena(concurrency);
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, size_t(std::max(1, grain))),
+        [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); },
+        tbb::simple_partitioner());
+  });
+}
+
+template <typename Scalar>
+std::vector<Result> solve_typed(const std::vector<Query>& queries, const Options& options,
+                                const BatchOptions& batch, BatchTimes* times) {
+  std::vector<Result> results(queries.size());
+  if (queries.empty()) return results;
+  const std::string& chain = queries[0].chain;
+  for (const Query& q : queries)
+    if (q.chain != chain) throw QueryError("chain: a batch holds one chain type");
+  const ChainKernels<Scalar>* kernels = find_chain<Scalar>(chain);
+  const bool expand = kernels && kernels->determinant &&
+                      (options.solver == Solver::kAuto || options.solver == Solver::kExpand);
+  const int grain = std::max(1, batch.batch);
+  if (!expand) {
+    // Tuple by tuple (bisection, QZ, or a chain without unrolled kernels), still over threads.
+    parallel_ranges(queries.size(), grain, batch.threads, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) results[i] = solve<Scalar>(queries[i], options);
+    });
+    return results;
+  }
+  Phases<Scalar> check(queries[0], options);  // the query errors of solve(), before any thread
+  (void)check;
+  const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
+  const ChunkSolver<Scalar> solver(stages, chain_index(chain), options);
+  tbb::enumerable_thread_specific<Work<Scalar>> work([&] { return Work<Scalar>(stages.lanes); });
+  parallel_ranges(queries.size(), grain, batch.threads, [&](size_t begin, size_t end) {
+    Work<Scalar>& w = work.local();
+    for (size_t i = begin; i < end; i += kChunk) {
+      const int count = static_cast<int>(std::min(end - i, size_t(kChunk)));
+      solver.solve(queries.data() + i, count, results.data() + i, w, times != nullptr);
+    }
+  });
+  if (times) {
+    *times = BatchTimes{};
+    for (const Work<Scalar>& w : work) add_times(*times, w.times);
+  }
+  return results;
+}
+
+}  // namespace
+
+std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision precision,
+                                const Options& options, const BatchOptions& batch,
+                                BatchTimes* times) {
+  return precision == Precision::kFloat ? solve_typed<float>(queries, options, batch, times)
+                                        : solve_typed<double>(queries, options, batch, times);
+}
+
+std::string batch_arch(const std::string& arch) {
+  return arch == "auto" ? batch::best_arch() : batch::select_stages<double>(arch).arch;
+}
+
+int batch_lanes(Precision precision, const std::string& arch) {
+  return precision == Precision::kFloat ? batch::select_stages<float>(arch).lanes
+                                        : batch::select_stages<double>(arch).lanes;
+}
+
+}  // namespace specpoly

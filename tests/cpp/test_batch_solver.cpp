@@ -1,0 +1,233 @@
+// The batch API against the scalar solver: the same paths (count identical, positions equal to
+// a stated tolerance) on planted and random tuples, in every SIMD architecture this processor
+// runs, in double and float, on one thread and two.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "specpoly/batch_solver.hpp"
+#include "specpoly/roots.hpp"
+#include "specpoly/simd/lane_roots.hpp"
+#include "specpoly/solver.hpp"
+#include "specpoly/validate.hpp"
+
+using namespace specpoly;
+
+namespace {
+
+Vec3<double> random_unit(std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  return normalize(Vec3<double>{g(rng), g(rng), g(rng)});
+}
+
+// A triangle near the origin with perturbed vertex normals, a start above it, and an end placed
+// on the ideal outgoing ray through a random interior point (planted) or anywhere (random).
+std::vector<Query> tuples(const std::string& chain, int count, bool planted, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
+  std::vector<Query> out;
+  while (static_cast<int>(out.size()) < count) {
+    Query q;
+    q.chain = chain;
+    Triangle t;
+    t.p = {Vec3<double>{-1 + 0.3 * sym(rng), 0.1 * sym(rng), -1 + 0.3 * sym(rng)},
+           Vec3<double>{1 + 0.3 * sym(rng), 0.1 * sym(rng), -1 + 0.3 * sym(rng)},
+           Vec3<double>{0.3 * sym(rng), 0.1 * sym(rng), 1 + 0.3 * sym(rng)}};
+    const Vec3<double> up = normalize(cross(t.p[2] - t.p[0], t.p[1] - t.p[0]));
+    for (auto& n : t.n) n = normalize(up + random_unit(rng) * 0.3) * (0.5 + unit(rng));
+    q.triangles = {t};
+    q.eta = {chain == "T" ? 1.5 : 1.0};
+    q.start = Vec3<double>{2 * sym(rng), 1 + 2 * unit(rng), 2 * sym(rng)};
+    if (dot(q.start - t.p[0], cross(t.p[1] - t.p[0], t.p[2] - t.p[0])) < 0) q.start.y = -q.start.y;
+    if (planted) {
+      double u = unit(rng), v = unit(rng);
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      const Vec3<double> x = surface_point(t, u, v);
+      const Vec3<double> d_in = normalize(x - q.start);
+      const double ratio = index_ratio(t, q.start, x, q.eta[0]);
+      Vec3<double> d_out;
+      if (!specular_direction(chain[0], d_in, surface_normal(t, u, v), ratio, d_out)) continue;
+      q.end = x + d_out * (0.5 + 3 * unit(rng));
+    } else {
+      q.end = Vec3<double>{3 * sym(rng), 3 * sym(rng), 3 * sym(rng)};
+    }
+    out.push_back(q);
+  }
+  return out;
+}
+
+// Positions agree to this, relative to the unit-sized geometry: double answers are polished to
+// rounding on both paths; float's polish stops near its own rounding, a few ulps of 1e-7 apart.
+template <typename Scalar>
+double position_tolerance() {
+  return sizeof(Scalar) == sizeof(float) ? 1e-4 : 1e-9;
+}
+
+template <typename Scalar>
+void expect_same(const std::vector<Query>& queries, const BatchOptions& batch) {
+  const Precision precision =
+      sizeof(Scalar) == sizeof(float) ? Precision::kFloat : Precision::kDouble;
+  const std::vector<Result> batched = solve_batch(queries, precision, Options{}, batch);
+  ASSERT_EQ(batched.size(), queries.size());
+  long paths = 0;
+  for (size_t i = 0; i < queries.size(); ++i) {
+    const Result scalar = solve<Scalar>(queries[i]);
+    ASSERT_EQ(batched[i].paths.size(), scalar.paths.size())
+        << queries[i].chain << " tuple " << i << " " << batch.arch << " v roots "
+        << batched[i].stats.v_roots << " vs " << scalar.stats.v_roots << ", candidates "
+        << batched[i].stats.candidates << " vs " << scalar.stats.candidates;
+    for (size_t k = 0; k < scalar.paths.size(); ++k) {
+      const PathVertex& a = scalar.paths[k].vertices[0];
+      const PathVertex& b = batched[i].paths[k].vertices[0];
+      EXPECT_NEAR(a.u, b.u, position_tolerance<Scalar>()) << "tuple " << i;
+      EXPECT_NEAR(a.v, b.v, position_tolerance<Scalar>()) << "tuple " << i;
+    }
+    EXPECT_EQ(batched[i].stats.degenerate, scalar.stats.degenerate);
+    EXPECT_EQ(batched[i].stats.bezout_size, scalar.stats.bezout_size);
+    paths += long(scalar.paths.size());
+  }
+  EXPECT_GT(paths, 0);
+}
+
+std::vector<std::string> archs() {
+  std::vector<std::string> out = {"scalar"};
+  for (const char* a : {"avx2", "avx512"}) {
+    try {
+      batch_lanes(Precision::kDouble, a);
+      out.push_back(a);
+    } catch (const QueryError&) {
+    }
+  }
+  return out;
+}
+
+template <typename Scalar>
+class BatchSolver : public ::testing::Test {};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(BatchSolver, Scalars);
+
+TYPED_TEST(BatchSolver, SameAnswersAsScalarOnPlantedTuples) {
+  for (const std::string chain : {"R", "T"}) {
+    const auto queries = tuples(chain, 600, true, 7);
+    for (const std::string& arch : archs()) {
+      BatchOptions b;
+      b.arch = arch;
+      b.threads = 1;
+      expect_same<TypeParam>(queries, b);
+    }
+  }
+}
+
+TYPED_TEST(BatchSolver, SameAnswersAsScalarOnRandomTuples) {
+  for (const std::string chain : {"R", "T"}) {
+    const auto queries = tuples(chain, 600, false, 11);
+    for (const std::string& arch : archs()) {
+      BatchOptions b;
+      b.arch = arch;
+      b.threads = 1;
+      expect_same<TypeParam>(queries, b);
+    }
+  }
+}
+
+TYPED_TEST(BatchSolver, ThreadsAndOddBatchSizesChangeNothing) {
+  const auto queries = tuples("R", 301, true, 5);
+  BatchOptions b;
+  b.threads = 2;
+  b.batch = 37;  // chunks end mid lane group
+  expect_same<TypeParam>(queries, b);
+}
+
+TEST(BatchSolverChains, MultiVertexChainsSolveTupleByTuple) {
+  Query q;
+  q.chain = "RR";
+  Triangle a, c;
+  a.p = {Vec3<double>{-1, 0, -1}, Vec3<double>{1, 0, -1}, Vec3<double>{0, 0, 1}};
+  a.n = {Vec3<double>{0, 1, 0}, Vec3<double>{0, 1, 0}, Vec3<double>{0, 1, 0}};
+  c.p = {Vec3<double>{-1, 2, 1}, Vec3<double>{1, 2, 1}, Vec3<double>{0, 2, -1}};
+  c.n = {Vec3<double>{0, -1, 0}, Vec3<double>{0, -1, 0}, Vec3<double>{0, -1, 0}};
+  q.triangles = {a, c};
+  q.eta = {1, 1};
+  q.start = {-0.2, 1, 0};
+  q.end = {0.3, 1.2, 0.1};
+  const std::vector<Query> queries(5, q);
+  const auto batched = solve_batch(queries, Precision::kDouble);
+  const Result scalar = solve<double>(q);
+  for (const Result& r : batched) EXPECT_EQ(r.paths.size(), scalar.paths.size());
+}
+
+TEST(BatchSolverChains, MixedChainsAndUnknownArchAreErrors) {
+  auto queries = tuples("R", 2, true, 1);
+  queries[1].chain = "T";
+  EXPECT_THROW(solve_batch(queries, Precision::kDouble), QueryError);
+  BatchOptions b;
+  b.arch = "neon";
+  EXPECT_THROW(solve_batch(tuples("R", 2, true, 1), Precision::kDouble, Options{}, b), QueryError);
+}
+
+// The lockstep root finder alone against find_roots, on polynomials with planted roots in [0, 1]
+// (some close pairs) and random ones: the same roots, each lane its own polynomial.
+TEST(LaneRoots, MatchesFindRootsPerLane) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
+  constexpr int N = 8;
+  using B = xsimd::batch<double, xsimd::default_arch>;
+  constexpr int W = simd::Lanes<B>::kSize;
+  int compared = 0, fallbacks = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    double c[W][N + 1];
+    for (int l = 0; l < W; ++l) {
+      // prod (x - r_i) for planted roots, or random coefficients
+      if ((trial + l) % 2 == 0) {
+        double p[N + 1] = {1};
+        double last = 0;
+        for (int i = 0; i < N; ++i) {
+          // Every fifth trial has pairs of roots 1e-3 apart.
+          const double r = (i % 3 == 2 && trial % 5 == 0) ? last + 1e-3 : 2.4 * unit(rng) - 0.7;
+          last = r;
+          for (int k = i + 1; k >= 1; --k) p[k] = p[k - 1] - r * p[k];
+          p[0] = -r * p[0];
+        }
+        for (int k = 0; k <= N; ++k) c[l][k] = p[k];
+      } else {
+        for (int k = 0; k <= N; ++k) c[l][k] = sym(rng);
+      }
+    }
+    B cb[N + 1];
+    for (int k = 0; k <= N; ++k) {
+      alignas(64) double tmp[W];
+      for (int l = 0; l < W; ++l) tmp[l] = c[l][k];
+      cb[k] = B::load_aligned(tmp);
+    }
+    simd::LaneRootsOut<B, N> out;
+    simd::lane_roots<N>(cb, B(0.0), B(1.0), out);
+    for (int l = 0; l < W; ++l) {
+      double expected[N];
+      const int n = find_roots<N>(c[l], N, 0.0, 1.0, expected);
+      if (out.fallback[l]) {  // the runtime hands these lanes to find_roots
+        ++fallbacks;
+        continue;
+      }
+      ASSERT_EQ(out.count[l], n) << "trial " << trial << " lane " << l;
+      // Both are exact to the root's condition: rounding noise 64 eps sum |c_i| x^i, over |p'|.
+      for (int i = 0; i < n; ++i) {
+        const double x = expected[i];
+        double p, dp, size = 0;
+        eval_poly_deriv(c[l], N, x, p, dp);
+        for (int k = N; k >= 0; --k) size = size * std::abs(x) + std::abs(c[l][k]);
+        const double condition = 64 * std::numeric_limits<double>::epsilon() * size / std::abs(dp);
+        EXPECT_NEAR(out.roots[l][i], x, 1e-12 + condition) << "trial " << trial << " lane " << l;
+      }
+      compared += n;
+    }
+  }
+  // Fallbacks are close pairs (every fifth trial plants some) and roots near piece ends: about
+  // one lane in six on these polynomials of eight roots each (one in twenty-five for det R(v)).
+  EXPECT_LT(fallbacks, 3000 * W / 4) << fallbacks << " of " << 3000 * W;
+  EXPECT_GT(compared, 1000);
+}
+
+}  // namespace
