@@ -45,7 +45,7 @@ reference: build
 		--light-radius 0.04 --samples 48 --block 32
 
 bench: build
-	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --settings --markdown docs/benchmarks.md
+	$(SPECPOLY) bench --chain $(CHAINS) --precision double,float --settings --batched --markdown docs/benchmarks.md
 
 tradeoff: build
 	$(SPECPOLY) bench --tradeoff --chain R,T,RR,TT --plot docs/tradeoff.png --markdown docs/tradeoff.md

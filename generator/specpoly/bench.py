@@ -18,6 +18,44 @@ from .forward import PlantedCase, as_batch, plant_chain, plant_many
 from .scoring import score_answers
 from .verify import sample_inputs
 
+# FMA units per core assumed for the peak: two on Intel server cores since Skylake-SP (Gold and
+# Platinum; some Silver and Bronze parts have one, which would double every percent_of_peak).
+FMA_UNITS = 2
+
+
+def clock_ghz() -> float:
+    """The nominal clock from /proc/cpuinfo (the first `cpu MHz`), or 1 GHz if unknown."""
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith("cpu MHz"):
+                return float(line.split(":", 1)[1]) / 1000.0
+    return 1.0
+
+
+def peak_flops(precision: str, threads: int) -> float:
+    """Peak floating-point operations per second of `threads` cores.
+
+    cores x FMA units x SIMD lanes of the widest vectors the runtime uses x 2 (an FMA is two
+    operations) x the clock.
+    """
+    lanes = runtime.load().batch_lanes(precision, "auto")
+    return threads * FMA_UNITS * lanes * 2 * clock_ghz() * 1e9
+
+
+def throughput(chain: Chain, us_per_tuple: float, precision: str, threads: int) -> dict[str, float]:
+    """tuples_per_second and percent_of_peak of a rate.
+
+    The peak share is the generated kernels' flops per tuple at that rate, against the peak of
+    the threads' cores.
+    """
+    tps = 1e6 / us_per_tuple if us_per_tuple > 0 else 0.0
+    flops = runtime.load().chain_info(str(chain))["flops"]
+    return {
+        "tuples_per_second": tps,
+        "percent_of_peak": 100.0 * flops * tps / peak_flops(precision, threads),
+    }
+
 
 def machine() -> str:
     """A one-line description of this machine's processor."""
@@ -87,8 +125,15 @@ def bench_chain(
     sympy_tuples: int = 3,
     seed: int = 3,
     sweep: bool = False,
+    threads: int | None = None,
+    batch: int | None = None,
+    lanes: str = "auto",
 ) -> dict[str, Any]:
     """Benchmarks one chain on planted tuples at the default settings.
+
+    Without threads, batch or lanes other than auto: the scalar solver's phase benchmark on one
+    thread. With any of them: the batch API (SIMD lanes, `threads` threads, `batch` tuples per
+    task), timed as wall time over all threads; phases are then thread-µs per tuple.
 
     Multi-vertex chains cost tens of microseconds to milliseconds per tuple, so they run on
     MULTI_TUPLES tuples and at most three repeats.
@@ -101,6 +146,10 @@ def bench_chain(
         sympy_tuples: Tuples of the pure-SymPy baseline (single-vertex chains).
         seed: Seed of the planted geometry.
         sweep: Also time and score every setting of :func:`sweep_settings`.
+        threads: Threads of the batch API (0: all cores).
+        batch: Tuples per task of the batch API.
+        lanes: auto, avx512, avx2, scalar (the batched stages at one lane) or none (the scalar
+            solver tuple by tuple).
 
     Returns:
         chain, precision, us_per_tuple, phases (µs per tuple each), recall and invalid paths on
@@ -112,12 +161,31 @@ def bench_chain(
         tuples = MULTI_TUPLES.get(str(chain), MULTI_DEFAULT_TUPLES)
         repeats = min(repeats, 3)
     cases = _planted(chain, tuples, seed)
-    batch = as_batch(cases)
+    batch_arrays = as_batch(cases)
     # An untimed warm-up: the first chain of a run otherwise pays for the processor leaving its
     # idle state and for first-touch page faults (R measured 1.3 µs cold against 0.95 warm).
-    rt.bench(str(chain), *as_batch(cases[:200]), precision=precision, repeats=1)
-    result = rt.bench(str(chain), *batch, precision=precision, repeats=repeats)
-    answers = rt.solve_batch(str(chain), *batch, precision=precision)
+    batched = threads is not None or batch is not None or lanes != "auto"
+    n_threads = threads if threads is not None else 1
+    if n_threads == 0:
+        n_threads = os.cpu_count() or 1
+    batch_options = {
+        "threads": n_threads,
+        "batch": batch or 256,
+        "lanes": lanes,
+    }
+    if batched:
+        rt.bench_batch(str(chain), *as_batch(cases[:200]), precision=precision, repeats=1)
+        result = rt.bench_batch(
+            str(chain), *batch_arrays, precision=precision, repeats=repeats, **batch_options
+        )
+        result["det_evaluations"] = result["systems"] = None
+        answers = rt.solve_batch(str(chain), *batch_arrays, precision=precision, **batch_options)
+    else:
+        rt.bench(str(chain), *as_batch(cases[:200]), precision=precision, repeats=1)
+        result = rt.bench(str(chain), *batch_arrays, precision=precision, repeats=repeats)
+        answers = rt.solve_batch(
+            str(chain), *batch_arrays, precision=precision, threads=1, lanes="none"
+        )
     recall, invalid = score(cases, answers, precision)
     # The SymPy baseline (exact Cayley determinant) is only practical for single vertices.
     sympy_us = (
@@ -137,6 +205,10 @@ def bench_chain(
         "paths_per_tuple": result["paths"] / len(cases),
         "det_evaluations": result["det_evaluations"] if len(chain) > 1 else None,
         "systems": result["systems"] if len(chain) > 1 else None,
+        **throughput(chain, result["us_per_tuple"], precision, n_threads),
+        "threads": n_threads,
+        "batch": batch_options["batch"] if batched else None,
+        "lanes": rt.batch_arch(lanes) if batched else "none",
         "flops_per_tuple": rt.chain_info(str(chain))["flops"],
         "sympy_us_per_tuple": sympy_us,
         "speedup_over_sympy": sympy_us / result["us_per_tuple"] if sympy_us else None,
@@ -145,6 +217,88 @@ def bench_chain(
     if sweep:
         out["settings"] = sweep_settings(chain, cases, precision, repeats)
     return out
+
+
+# The batch API's comparison: thread counts measured side by side for every chain.
+COMPARE_THREADS = (1, 2)
+
+
+def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[str, Any]]:
+    """The scalar solver and the batch API, double and float, on 1 and 2 threads, in one run.
+
+    Every row times the same planted tuples with bench_batch (wall time over all threads per
+    tuple); `scalar` is the scalar solver tuple by tuple (lanes none), `batched` the SIMD lanes
+    that lanes=auto picks (one-vertex chains only: longer ones have no batched stages).
+    """
+    rt = runtime.load()
+    tuples = MULTI_TUPLES.get(str(chain), MULTI_DEFAULT_TUPLES) if len(chain) > 1 else 4000
+    if len(chain) > 1:
+        repeats = min(repeats, 3)
+    cases = _planted(chain, tuples, seed)
+    arrays = as_batch(cases)
+    paths = [("scalar", "none")]
+    if rt.has_expand(str(chain)):
+        paths.append(("batched", "auto"))
+    rows = []
+    for precision in ("double", "float"):
+        base = None
+        for path, lanes in paths:
+            for threads in COMPARE_THREADS:
+                options = {"threads": threads, "lanes": lanes}
+                rt.bench_batch(
+                    str(chain), *as_batch(cases[:200]), precision=precision, repeats=1, **options
+                )
+                timed = rt.bench_batch(
+                    str(chain), *arrays, precision=precision, repeats=repeats, **options
+                )
+                answers = rt.solve_batch(str(chain), *arrays, precision=precision, **options)
+                recall, invalid = score(cases, answers, precision)
+                us = timed["us_per_tuple"]
+                base = base or us
+                rows.append(
+                    {
+                        "chain": str(chain),
+                        "path": path,
+                        "lanes": rt.batch_arch(lanes),
+                        "precision": precision,
+                        "threads": threads,
+                        "tuples": len(cases),
+                        "us_per_tuple": us,
+                        **throughput(chain, us, precision, threads),
+                        "speedup": base / us,
+                        "recall": recall,
+                        "invalid_paths": invalid,
+                        "phases": timed["phases"],
+                    }
+                )
+    return rows
+
+
+def compare_rows(rows: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """One chain's comparison as header and string rows."""
+    phases: list[str] = []
+    for r in rows:
+        phases += [p for p in r["phases"] if p not in phases]
+    header = ["path", "lanes", "precision", "threads", "µs / tuple", "tuples / s", "% of peak"]
+    header += ["speed-up", "recall", "invalid", *phases]
+    out = []
+    for r in rows:
+        out.append(
+            [
+                r["path"],
+                r["lanes"],
+                r["precision"],
+                str(r["threads"]),
+                f"{r['us_per_tuple']:.3f}",
+                f"{r['tuples_per_second']:.3g}",
+                f"{r['percent_of_peak']:.2f}",
+                f"{r['speedup']:.2f}x",
+                f"{r['recall']:.4f}",
+                str(r["invalid_paths"]),
+                *(f"{r['phases'][p]:.3f}" if p in r["phases"] else "-" for p in phases),
+            ]
+        )
+    return header, out
 
 
 def sweep_settings(
@@ -200,6 +354,8 @@ def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
         "det evals",
         "systems",
         "flops",
+        "tuples / s",
+        "% of peak",
         "SymPy µs",
         "speed-up",
     ]
@@ -218,6 +374,8 @@ def bench_rows(results: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
                 f"{r['det_evaluations']:.1f}" if r["det_evaluations"] is not None else "-",
                 f"{r['systems']:.2f}" if r["systems"] is not None else "-",
                 str(r["flops_per_tuple"]),
+                f"{r['tuples_per_second']:.3g}",
+                f"{r['percent_of_peak']:.2f}",
                 f"{sympy_us:.0f}" if sympy_us else "-",
                 f"{r['speedup_over_sympy']:.0f}x" if sympy_us else "-",
             ]
@@ -254,7 +412,85 @@ def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
     return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
 
-def markdown_report(results: list[dict[str, Any]], command: str) -> str:
+def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """The per-chain tables of scalar against batched, and the profiling notes, as lines."""
+    rt = runtime.load()
+    ghz = clock_ghz()
+    lanes_d, lanes_f = rt.batch_lanes("double"), rt.batch_lanes("float")
+    lines = [
+        "",
+        "## Scalar and batched, float and double, one and two threads",
+        "",
+        f"Each chain's rows were measured side by side in one run on the same planted tuples, "
+        f"with the batch API's clock (wall time of whole `solve_batch` calls over all threads, "
+        f"median of the repeats). `scalar` is the scalar solver tuple by tuple; `batched` runs "
+        f"the generated kernels with SIMD batches as `Scalar` ({rt.batch_arch()} here: "
+        f"{lanes_d} doubles or {lanes_f} floats per lane group, chosen at run time), the roots "
+        "of det R(v) by lockstep Bernstein subdivision, then the scalar polish and physics check "
+        "per tuple. Phases are thread-µs per tuple (batched only). `speed-up` is against the "
+        "scalar solver on one thread in the same precision. `% of peak` is the generated "
+        "kernels' flops per tuple (the `flops` column above) at the row's rate, against the "
+        f"peak of its threads' cores: cores x {FMA_UNITS} FMA units (assumed: two on this "
+        f"Xeon class) x SIMD lanes x 2 x {ghz:.2f} GHz (`cpu MHz` of /proc/cpuinfo), i.e. "
+        f"{peak_flops('double', 1) / 1e9:.1f} GFLOP/s per core in double and "
+        f"{peak_flops('float', 1) / 1e9:.1f} in float. At 100% a tuple would cost only its "
+        "kernels' arithmetic; the rest is root isolation, polish, validation and packing, "
+        "which the op counts leave out.",
+    ]
+    for chain, rows in compare.items():
+        header, body = compare_rows(rows)
+        flops = rt.chain_info(chain)["flops"]
+        limit = flops / peak_flops("double", 1) * 1e6
+        lines += [
+            "",
+            f"### {chain}",
+            "",
+            f"{flops} flops per tuple: {limit:.4f} µs per tuple at one core's double peak.",
+            "",
+            *markdown_table(header, body),
+        ]
+    lines += ["", "## Profiling notes", ""]
+    for chain, rows in compare.items():
+        batched = [r for r in rows if r["path"] == "batched" and r["threads"] == 1]
+        if not batched:
+            continue
+        for r in batched:
+            total = sum(r["phases"].values())
+            if total <= 0:
+                continue
+            shares = ", ".join(
+                f"{name} {100 * us / total:.0f}%" for name, us in r["phases"].items()
+            )
+            lines.append(
+                f"* {chain} {r['precision']}, batched, one thread: {r['us_per_tuple']:.3f} µs "
+                f"per tuple; stage clocks: {shares}."
+            )
+    lines += [
+        "",
+        "The stage clocks read the clock once per chunk of 32 tuples per stage (a few ns per "
+        "tuple). What they show: the generated kernels (coefficients, Bézout, determinant) "
+        "shrink with the lane count, as branch-free code should; the root stage (Bernstein "
+        "conversion, 16-piece de Casteljau subdivision, sign-variation tests, then lockstep "
+        "Newton on the isolated brackets) costs a fraction of the scalar recursive isolation, "
+        "and the few lanes it cannot settle (a close pair, a root at a piece end, a coefficient "
+        "within rounding of zero: a few percent of R and T tuples) run find_roots, counted in "
+        "the same stage. What remains is per tuple and scalar: `pack` (normalising the geometry, "
+        "the gauge axis) and `validation` (the u-roots of a at each v, the Newton polish on "
+        "(a, b), the double-precision physics check and the path list, whose allocations "
+        "show), now the larger part of a batched R or T tuple; vectorising them is the next "
+        "step toward the peak. Multi-vertex chains run the scalar bisection solver tuple by "
+        "tuple, spread over the threads (its determinant scan already runs pieces in SIMD "
+        "lanes). Two threads on this 2-core virtual machine share it with whatever else runs "
+        "there, so the 2-thread rows are a lower bound of the scaling.",
+    ]
+    return lines
+
+
+def markdown_report(
+    results: list[dict[str, Any]],
+    command: str,
+    compare: dict[str, list[dict[str, Any]]] | None = None,
+) -> str:
     """docs/benchmarks.md: exactly what the benchmark printed, with the machine."""
     header, rows = bench_rows(results)
     lines = [
@@ -291,4 +527,6 @@ def markdown_report(results: list[dict[str, Any]], command: str) -> str:
             "",
             *markdown_table(s_header, s_rows),
         ]
+    if compare:
+        lines += compare_markdown(compare)
     return "\n".join(lines) + "\n"

@@ -20,7 +20,7 @@ from .scene import BUILTIN_SCENES, load_scene
 from .scene.chains import required_chains as scene_chains
 from .scene.errors import SceneError
 from .scene.model import Scene
-from .solve import solve
+from .solve import solve_many
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -84,7 +84,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     rt = runtime.load()
     try:
         queries, many = load_queries(text, source, rt.generated_chains())
-        answers = [solve(q) for q in queries]
+        answers = solve_many(queries)
     except (QueryError, rt.QueryError) as error:
         raise CliError(str(error)) from None
     json.dump(answers if many else answers[0], sys.stdout, indent=2 if args.pretty else None)
@@ -244,6 +244,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_stability(args)
     from .bench import bench_chain
 
+    if args.threads is not None and args.threads < 0:
+        raise CliError("--threads: must be >= 0 (0: all cores)")
+    if args.batch is not None and args.batch <= 0:
+        raise CliError("--batch: must be positive")
+    if args.lanes not in ("auto", "avx512", "avx2", "scalar", "none"):
+        raise CliError(f"--lanes: unknown value '{args.lanes}'")
     results = []
     for chain in _chains(args.chain):
         for precision in args.precision.split(","):
@@ -255,20 +261,33 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     args.repeats,
                     args.sympy_tuples,
                     sweep=args.settings and precision == "double",
+                    threads=args.threads,
+                    batch=args.batch,
+                    lanes=args.lanes,
                 )
             )
+    compare = None
+    if args.batched:
+        from .bench import compare_paths
+
+        compare = {str(c): compare_paths(c, args.repeats) for c in _chains(args.chain)}
     if args.json:
         return _print_json(results)
-    from .bench import bench_rows, markdown_report, settings_rows
+    from .bench import bench_rows, compare_rows, markdown_report, settings_rows
 
     console = _console()
     console.print(f"machine: {results[0]['machine']}")
-    console.print(_right_table("median µs per tuple, one thread", *bench_rows(results)))
+    title = "median µs per tuple, one thread"
+    if results[0]["lanes"] != "none":
+        title = f"median wall µs per tuple, batch API ({results[0]['threads']} thread(s))"
+    console.print(_right_table(title, *bench_rows(results)))
     s_header, s_rows = settings_rows(results)
     if s_rows:
         console.print(_right_table("settings (double)", s_header, s_rows))
+    for chain, rows in (compare or {}).items():
+        console.print(_right_table(f"{chain}: scalar and batched", *compare_rows(rows)))
     if args.markdown:
-        Path(args.markdown).write_text(markdown_report(results, " ".join(sys.argv[1:])))
+        Path(args.markdown).write_text(markdown_report(results, " ".join(sys.argv[1:]), compare))
         console.print(f"wrote {args.markdown}")
     return 0
 
@@ -399,6 +418,20 @@ def parser() -> argparse.ArgumentParser:
         "--settings", action="store_true", help="also sweep solvers and partitions (double)"
     )
     b.add_argument("--markdown", help="also write the table to this markdown file")
+    b.add_argument(
+        "--threads", type=int, help="time the batch API on this many threads (0: all cores)"
+    )
+    b.add_argument("--batch", type=int, help="time the batch API with this many tuples per task")
+    b.add_argument(
+        "--lanes",
+        default="auto",
+        help="batch API lanes: auto, avx512, avx2, scalar (one lane) or none (scalar solver)",
+    )
+    b.add_argument(
+        "--batched",
+        action="store_true",
+        help="also compare scalar and batched, float and double, 1 and 2 threads per chain",
+    )
     b.add_argument(
         "--tradeoff",
         action="store_true",

@@ -69,7 +69,7 @@ BatchOptions batch_options(int threads, int batch, const std::string& lanes) {
   BatchOptions b;
   b.threads = threads;
   b.batch = batch;
-  b.arch = lanes == "none" ? "scalar" : lanes;
+  b.arch = lanes;
   return b;
 }
 
@@ -329,13 +329,7 @@ PYBIND11_MODULE(_specpoly, m) {
         std::vector<Result> results;
         {
           py::gil_scoped_release release;
-          if (lanes == "none") {
-            // The scalar solver tuple by tuple, for comparisons with the batched stages.
-            results.reserve(queries.size());
-            for (const Query& q : queries) results.push_back(solve(q, p, o));
-          } else {
-            results = solve_batch(queries, p, o, b);
-          }
+          results = solve_batch(queries, p, o, b);
         }
         py::list out;
         for (const Result& r : results) out.append(to_python(r));

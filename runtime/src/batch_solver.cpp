@@ -202,7 +202,8 @@ std::vector<Result> solve_typed(const std::vector<Query>& queries, const Options
   for (const Query& q : queries)
     if (q.chain != chain) throw QueryError("chain: a batch holds one chain type");
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(chain);
-  const bool expand = kernels && kernels->determinant &&
+  // arch "none": the scalar solver tuple by tuple (over threads), the baseline of the lanes.
+  const bool expand = kernels && kernels->determinant && batch.arch != "none" &&
                       (options.solver == Solver::kAuto || options.solver == Solver::kExpand);
   const int grain = std::max(1, batch.batch);
   if (!expand) {
@@ -241,10 +242,12 @@ std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision pre
 }
 
 std::string batch_arch(const std::string& arch) {
+  if (arch == "none") return arch;
   return arch == "auto" ? batch::best_arch() : batch::select_stages<double>(arch).arch;
 }
 
 int batch_lanes(Precision precision, const std::string& arch) {
+  if (arch == "none") return 1;
   return precision == Precision::kFloat ? batch::select_stages<float>(arch).lanes
                                         : batch::select_stages<double>(arch).lanes;
 }

@@ -9,9 +9,11 @@
 namespace specpoly {
 
 struct BatchOptions {
-  int threads = 0;            // 0: all cores
-  int batch = 256;            // tuples per task handed to a thread
-  std::string arch = "auto";  // SIMD lanes: auto, avx512, avx2 or scalar (one lane)
+  int threads = 0;  // 0: all cores
+  int batch = 256;  // tuples per task handed to a thread
+  // SIMD lanes: auto, avx512, avx2, scalar (the batched stages at one lane), or none (the
+  // scalar solver, tuple by tuple)
+  std::string arch = "auto";
 };
 
 // Seconds spent in each stage, summed over threads (filled only when asked for: the clock reads

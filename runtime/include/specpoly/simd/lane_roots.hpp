@@ -113,6 +113,51 @@ inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa,
   }
 }
 
+// What the subdivision records per leaf: whether it holds exactly one root (per lane), its left
+// end value (the last entry: the right end of the last leaf), and the lanes that need find_roots.
+template <typename B, int kLeaves>
+struct Leaves {
+  typename Lanes<B>::Mask single[kLeaves];
+  B ends[kLeaves + 1];
+  typename Lanes<B>::Mask unsure, alive;
+  B noise;
+};
+
+// Splits Bernstein coefficients q at the midpoint Depth times (de Casteljau), fully unrolled at
+// compile time, and classifies the leaves: sign variations 0 (no root), 1 (one root), more or a
+// coefficient within noise of zero (unsure).
+template <int N, int Depth, int Index, typename B, int kLeaves>
+inline void subdivide(const B* q, Leaves<B, kLeaves>& leaves) {
+  using L = Lanes<B>;
+  using M = typename L::Mask;
+  if constexpr (Depth == 0) {
+    const B one(1), zero(0);
+    B variations(0);
+    M near_zero = L::abs(q[0]) <= leaves.noise;
+    for (int i = 0; i < N; ++i) {
+      variations = variations + L::select(opposite(q[i], q[i + 1]), one, zero);
+      near_zero = near_zero || L::abs(q[i + 1]) <= leaves.noise;
+    }
+    leaves.single[Index] = leaves.alive && variations == one;
+    leaves.unsure = leaves.unsure || (leaves.alive && (near_zero || variations > one));
+    leaves.ends[Index] = q[0];
+    if constexpr (Index == kLeaves - 1) leaves.ends[kLeaves] = q[N];
+  } else {
+    const B half(0.5);
+    B t[N + 1], left[N + 1], right[N + 1];
+    for (int i = 0; i <= N; ++i) t[i] = q[i];
+    left[0] = t[0];
+    right[N] = t[N];
+    for (int r = 1; r <= N; ++r) {
+      for (int i = 0; i <= N - r; ++i) t[i] = half * (t[i] + t[i + 1]);
+      left[r] = t[0];
+      right[N - r] = t[N - r];
+    }
+    subdivide<N, Depth - 1, 2 * Index>(left, leaves);
+    subdivide<N, Depth - 1, 2 * Index + 1>(right, leaves);
+  }
+}
+
 }  // namespace detail
 
 // The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
@@ -159,30 +204,15 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
     wk = wk * width;
     a[k] = a[k] * wk;
   }
-  // leaves[g] holds piece g's coefficients; the subdivision fills them in place, level by level.
-  B leaves[kLeaves][N + 1];
+  B top[N + 1];
   for (int i = 0; i <= N; ++i) {
     B bi(0);
     for (int k = 0; k <= i; ++k)
       bi = L::fma(a[k], B(S(detail::binomial(i, k) / detail::binomial(N, k))), bi);
-    leaves[0][i] = bi;
+    top[i] = bi;
   }
   B scale(0);
-  for (int i = 0; i <= N; ++i) scale = L::max(scale, L::abs(leaves[0][i]));
-  for (int stride = kLeaves; stride > 1; stride /= 2) {
-    for (int g = 0; g < kLeaves; g += stride) {
-      B t[N + 1];
-      for (int i = 0; i <= N; ++i) t[i] = leaves[g][i];
-      B* left = leaves[g];
-      B* right = leaves[g + stride / 2];
-      right[N] = t[N];
-      for (int r = 1; r <= N; ++r) {
-        for (int i = 0; i <= N - r; ++i) t[i] = half * (t[i] + t[i + 1]);
-        left[r] = t[0];
-        right[N - r] = t[N - r];
-      }
-    }
-  }
+  for (int i = 0; i <= N; ++i) scale = L::max(scale, L::abs(top[i]));
   // Coefficients this close to zero may have the wrong sign: the conversion errs by about
   // (N + 1) eps times the largest coefficient, and each halving adds a rounding. The bound also
   // covers find_roots' tangency band, 64 eps sum |p_i| |x|^i: a piece where p comes that close
@@ -191,39 +221,39 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   B term_size(0);
   const B rmax = L::max(one, L::max(L::abs(lo), L::abs(hi)));
   for (int i = N; i >= 0; --i) term_size = L::fma(term_size, rmax, L::abs(p[i]));
-  const B noise =
+  detail::Leaves<B, kLeaves> leaves;
+  leaves.noise =
       L::max(B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale, B(S(64) * eps) * term_size);
+  leaves.alive = alive;
+  leaves.unsure = L::none();
+  detail::subdivide<N, kLaneRootDepth, 0>(top, leaves);
   M single[kLeaves];
-  M unsure = L::none();
-  for (int g = 0; g < kLeaves; ++g) {
-    const B* q = leaves[g];
-    B variations(0);
-    M near_zero = L::abs(q[0]) <= noise;
-    for (int i = 0; i < N; ++i) {
-      variations = variations + L::select(detail::opposite(q[i], q[i + 1]), one, zero);
-      near_zero = near_zero || L::abs(q[i + 1]) <= noise;
-    }
-    single[g] = alive && variations == one;
-    unsure = unsure || (alive && (near_zero || variations > one));
-  }
+  for (int g = 0; g < kLeaves; ++g) single[g] = leaves.single[g];
+  const M unsure = leaves.unsure;
+  B ends_b[kLeaves + 1];
+  for (int g = 0; g <= kLeaves; ++g) ends_b[g] = leaves.ends[g];
 
   // Per lane, the pieces with one root, compacted into brackets.
   alignas(64) S lo_s[W], width_s[W];
   L::store(lo, lo_s);
   L::store(width, width_s);
   alignas(64) S ends[kLeaves + 1][W];
-  for (int g = 0; g <= kLeaves; ++g)
-    L::store(g < kLeaves ? leaves[g][0] : leaves[kLeaves - 1][N], ends[g]);
+  for (int g = 0; g <= kLeaves; ++g) L::store(ends_b[g], ends[g]);
+  // Masks to bytes once, for the per-lane compaction below.
+  alignas(64) bool single_s[kLeaves][W];
+  alignas(64) bool unsure_s[W];
+  for (int g = 0; g < kLeaves; ++g) L::store_mask(single[g], single_s[g]);
+  L::store_mask(unsure, unsure_s);
   alignas(64) S ba[N][W], bb[N][W], bfa[N][W], bfb[N][W];
   alignas(64) bool bactive[N][W];
   int brackets = 0;
   for (int l = 0; l < W; ++l) {
-    out.fallback[l] = L::lane(unsure, l);
+    out.fallback[l] = unsure_s[l];
     out.count[l] = 0;
     if (out.fallback[l]) continue;
     int n = 0;
     for (int g = 0; g < kLeaves && n < N; ++g) {
-      if (!L::lane(single[g], l)) continue;
+      if (!single_s[g][l]) continue;
       ba[n][l] = lo_s[l] + width_s[l] * (S(g) / S(kLeaves));
       bb[n][l] = lo_s[l] + width_s[l] * (S(g + 1) / S(kLeaves));
       bfa[n][l] = ends[g][l];

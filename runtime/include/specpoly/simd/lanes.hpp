@@ -20,6 +20,7 @@ struct Lanes {
   static constexpr int kSize = 1;
   static B load(const Scalar* p) { return *p; }
   static Mask load_mask(const bool* p) { return *p; }
+  static void store_mask(Mask m, bool* p) { *p = m; }
   static void store(B v, Scalar* p) { *p = v; }
   static B select(Mask m, B a, B b) { return m ? a : b; }
   static bool any(Mask m) { return m; }
@@ -42,6 +43,7 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   static constexpr int kSize = static_cast<int>(B::size);
   static B load(const Scalar* p) { return B::load_unaligned(p); }
   static Mask load_mask(const bool* p) { return Mask::load_unaligned(p); }
+  static void store_mask(Mask m, bool* p) { m.store_unaligned(p); }
   static void store(B v, Scalar* p) { v.store_unaligned(p); }
   static B select(Mask m, B a, B b) { return xsimd::select(m, a, b); }
   static bool any(Mask m) { return xsimd::any(m); }
