@@ -45,12 +45,22 @@ inline typename Lanes<B>::Mask opposite(B u, B v) {
   return (u < zero && v > zero) || (u > zero && v < zero);
 }
 
-// Binomial coefficient as a compile-time constant.
 constexpr double binomial(int n, int k) {
   double r = 1;
   for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
   return r;
 }
+
+// m[i][k] = C(i, k) / C(N, k): monomial (scaled Taylor) to Bernstein coefficients, built at
+// compile time (a constexpr variable: the divisions must not run per call).
+template <int N>
+struct ToBernstein {
+  double m[N + 1][N + 1];
+  constexpr ToBernstein() : m() {
+    for (int i = 0; i <= N; ++i)
+      for (int k = 0; k <= i; ++k) m[i][k] = binomial(i, k) / binomial(N, k);
+  }
+};
 
 // Root in each bracket [a[j], b[j]] (count of them, all with a sign change: fa[j] is p at a[j])
 // of p (degree N, derivative dp), all brackets and lanes advancing together; x holds the starts
@@ -204,11 +214,11 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
     wk = wk * width;
     a[k] = a[k] * wk;
   }
+  static constexpr detail::ToBernstein<N> kToBernstein{};
   B top[N + 1];
   for (int i = 0; i <= N; ++i) {
     B bi(0);
-    for (int k = 0; k <= i; ++k)
-      bi = L::fma(a[k], B(S(detail::binomial(i, k) / detail::binomial(N, k))), bi);
+    for (int k = 0; k <= i; ++k) bi = L::fma(a[k], B(S(kToBernstein.m[i][k])), bi);
     top[i] = bi;
   }
   B scale(0);
