@@ -123,36 +123,44 @@ inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa,
   }
 }
 
-// What the subdivision records per leaf: whether it holds exactly one root (per lane), its left
-// end value (the last entry: the right end of the last leaf), and the lanes that need find_roots.
+// What the subdivision records per piece, at the index of its first leaf: whether it holds
+// exactly one root (per lane), its end values, and how many leaves it spans (pieces that every
+// lane has settled are not split further); and the lanes that need find_roots.
 template <typename B, int kLeaves>
 struct Leaves {
   typename Lanes<B>::Mask single[kLeaves];
-  B ends[kLeaves + 1];
+  B left[kLeaves], right[kLeaves];
+  int span[kLeaves];
   typename Lanes<B>::Mask unsure, alive;
   B noise;
 };
 
-// Splits Bernstein coefficients q at the midpoint Depth times (de Casteljau), fully unrolled at
-// compile time, and classifies the leaves: sign variations 0 (no root), 1 (one root), more or a
-// coefficient within noise of zero (unsure).
+// Classifies Bernstein coefficients q of a piece: sign variations 0 (no root), 1 (one root),
+// more or a coefficient within noise of zero (not settled: split further, or at the deepest
+// level hand the lane to find_roots). A piece that every lane has settled is recorded whole;
+// otherwise it is split at its midpoint (de Casteljau, unrolled at compile time).
 template <int N, int Depth, int Index, typename B, int kLeaves>
 inline void subdivide(const B* q, Leaves<B, kLeaves>& leaves) {
   using L = Lanes<B>;
   using M = typename L::Mask;
-  if constexpr (Depth == 0) {
-    const B one(1), zero(0);
-    B variations(0);
-    M near_zero = L::abs(q[0]) <= leaves.noise;
-    for (int i = 0; i < N; ++i) {
-      variations = variations + L::select(opposite(q[i], q[i + 1]), one, zero);
-      near_zero = near_zero || L::abs(q[i + 1]) <= leaves.noise;
-    }
-    leaves.single[Index] = leaves.alive && variations == one;
-    leaves.unsure = leaves.unsure || (leaves.alive && (near_zero || variations > one));
-    leaves.ends[Index] = q[0];
-    if constexpr (Index == kLeaves - 1) leaves.ends[kLeaves] = q[N];
-  } else {
+  const B one(1), zero(0);
+  B variations(0);
+  M near_zero = L::abs(q[0]) <= leaves.noise;
+  for (int i = 0; i < N; ++i) {
+    variations = variations + L::select(opposite(q[i], q[i + 1]), one, zero);
+    near_zero = near_zero || L::abs(q[i + 1]) <= leaves.noise;
+  }
+  const M unsettled = leaves.alive && (near_zero || variations > one);
+  if (Depth == 0 || !L::any(unsettled)) {
+    constexpr int g = Index << Depth;
+    leaves.single[g] = leaves.alive && !unsettled && variations == one;
+    leaves.left[g] = q[0];
+    leaves.right[g] = q[N];
+    leaves.span[g] = 1 << Depth;
+    leaves.unsure = leaves.unsure || unsettled;
+    return;
+  }
+  if constexpr (Depth > 0) {
     const B half(0.5);
     B t[N + 1], left[N + 1], right[N + 1];
     for (int i = 0; i <= N; ++i) t[i] = q[i];
@@ -236,23 +244,27 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
       L::max(B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale, B(S(64) * eps) * term_size);
   leaves.alive = alive;
   leaves.unsure = L::none();
+  for (int g = 0; g < kLeaves; ++g) {
+    leaves.single[g] = L::none();
+    leaves.span[g] = 0;
+  }
   detail::subdivide<N, kLaneRootDepth, 0>(top, leaves);
-  M single[kLeaves];
-  for (int g = 0; g < kLeaves; ++g) single[g] = leaves.single[g];
   const M unsure = leaves.unsure;
-  B ends_b[kLeaves + 1];
-  for (int g = 0; g <= kLeaves; ++g) ends_b[g] = leaves.ends[g];
 
   // Per lane, the pieces with one root, compacted into brackets.
   alignas(64) S lo_s[W], width_s[W];
   L::store(lo, lo_s);
   L::store(width, width_s);
-  alignas(64) S ends[kLeaves + 1][W];
-  for (int g = 0; g <= kLeaves; ++g) L::store(ends_b[g], ends[g]);
-  // Masks to bytes once, for the per-lane compaction below.
+  // Masks and end values to memory once, for the per-lane compaction below.
   alignas(64) bool single_s[kLeaves][W];
   alignas(64) bool unsure_s[W];
-  for (int g = 0; g < kLeaves; ++g) L::store_mask(single[g], single_s[g]);
+  alignas(64) S left_s[kLeaves][W], right_s[kLeaves][W];
+  for (int g = 0; g < kLeaves; ++g) {
+    if (leaves.span[g] == 0) continue;  // inside a piece recorded whole
+    L::store_mask(leaves.single[g], single_s[g]);
+    L::store(leaves.left[g], left_s[g]);
+    L::store(leaves.right[g], right_s[g]);
+  }
   L::store_mask(unsure, unsure_s);
   alignas(64) S ba[N][W], bb[N][W], bfa[N][W], bfb[N][W];
   alignas(64) bool bactive[N][W];
@@ -262,12 +274,12 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
     out.count[l] = 0;
     if (out.fallback[l]) continue;
     int n = 0;
-    for (int g = 0; g < kLeaves && n < N; ++g) {
+    for (int g = 0; g < kLeaves && n < N; g += leaves.span[g]) {
       if (!single_s[g][l]) continue;
       ba[n][l] = lo_s[l] + width_s[l] * (S(g) / S(kLeaves));
-      bb[n][l] = lo_s[l] + width_s[l] * (S(g + 1) / S(kLeaves));
-      bfa[n][l] = ends[g][l];
-      bfb[n][l] = ends[g + 1][l];
+      bb[n][l] = lo_s[l] + width_s[l] * (S(g + leaves.span[g]) / S(kLeaves));
+      bfa[n][l] = left_s[g][l];
+      bfb[n][l] = right_s[g][l];
       ++n;
     }
     out.count[l] = n;

@@ -1,0 +1,81 @@
+"""The batch API against the scalar solver on the benchmark's planted tuples, and its CLI."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import run_cli
+from specpoly import runtime
+from specpoly.forward import as_batch, plant_many
+from specpoly.scoring import score_answers
+
+# uv of the first vertex: both paths polish to rounding in double; float's polish stops near its
+# own rounding, and the batched stages round the determinant's roots differently.
+UV_TOLERANCE = {"double": 1e-9, "float": 1e-4}
+
+
+def _lanes():
+    rt = runtime.load()
+    out = ["scalar"]
+    for lanes in ("avx2", "avx512"):
+        try:
+            rt.batch_lanes("double", lanes)
+            out.append(lanes)
+        except ValueError:
+            pass
+    return out
+
+
+@pytest.mark.parametrize("chain", ["R", "T"])
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_batched_paths_equal_scalar(chain, precision):
+    rt = runtime.load()
+    cases = plant_many(3, chain, 1500)
+    arrays = as_batch(cases)
+    scalar = rt.solve_batch(chain, *arrays, precision=precision, threads=1, lanes="none")
+    for lanes in _lanes():
+        batched = rt.solve_batch(chain, *arrays, precision=precision, threads=2, lanes=lanes)
+        for a, b in zip(scalar, batched):
+            assert len(a["paths"]) == len(b["paths"]), lanes
+            for p, q in zip(a["paths"], b["paths"]):
+                uv_a = np.array(p["vertices"][0]["uv"])
+                uv_b = np.array(q["vertices"][0]["uv"])
+                assert np.abs(uv_a - uv_b).max() <= UV_TOLERANCE[precision], lanes
+        scores = score_answers(cases, batched, precision)
+        assert scores["recall"] == score_answers(cases, scalar, precision)["recall"]
+        assert scores["invalid_paths"] == 0
+
+
+def test_bisection_chains_batch_tuple_by_tuple():
+    rt = runtime.load()
+    from specpoly.forward import plant_chain
+
+    rng = np.random.default_rng(5)
+    cases = [plant_chain(rng, "RR") for _ in range(20)]
+    arrays = as_batch(cases)
+    one = rt.solve_batch("RR", *arrays, threads=1, lanes="none")
+    two = rt.solve_batch("RR", *arrays, threads=2)
+    assert [len(a["paths"]) for a in one] == [len(b["paths"]) for b in two]
+
+
+def test_bench_batch_json_contract():
+    result = run_cli(
+        "bench",
+        *("--chain", "R", "--tuples", "300", "--repeats", "2", "--sympy-tuples", "0"),
+        *("--threads", "2", "--batch", "64", "--json"),
+    )
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["us_per_tuple"] > 0
+    assert report["tuples_per_second"] == pytest.approx(1e6 / report["us_per_tuple"])
+    assert 0 < report["percent_of_peak"] < 100
+    assert report["threads"] == 2 and report["batch"] == 64
+    assert report["recall"] == 1.0
+
+
+def test_bad_lanes_and_threads_are_one_line_errors():
+    result = run_cli("bench", "--chain", "R", "--lanes", "neon")
+    assert result.returncode == 2 and "--lanes" in result.stderr
+    result = run_cli("bench", "--chain", "R", "--threads", "-1")
+    assert result.returncode == 2 and "--threads" in result.stderr
