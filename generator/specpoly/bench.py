@@ -219,6 +219,9 @@ def bench_chain(
     return out
 
 
+# Targets of the performance issue: median µs per tuple, one core, double.
+PEAK_TARGETS = {"R": 0.2, "T": 0.4, "RR": 10.0}
+
 # The batch API's comparison: thread counts measured side by side for every chain.
 COMPARE_THREADS = (1, 2)
 
@@ -448,6 +451,59 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
             f"{flops} flops per tuple: {limit:.4f} µs per tuple at one core's double peak.",
             "",
             *markdown_table(header, body),
+        ]
+    lines += [
+        "",
+        "### Against the targets",
+        "",
+        "Targets of the performance issue (median µs per tuple, one core, double, default "
+        "settings, recall unchanged), the best path measured above, and the machine's limit "
+        "(flops per tuple at one core's double peak):",
+        "",
+    ]
+    for chain, target in PEAK_TARGETS.items():
+        rows = [
+            r for r in compare.get(chain, []) if r["precision"] == "double" and r["threads"] == 1
+        ]
+        if not rows:
+            continue
+        best = min(rows, key=lambda r: r["us_per_tuple"])
+        limit = rt.chain_info(chain)["flops"] / peak_flops("double", 1) * 1e6
+        lines.append(
+            f"* {chain}: target ≤ {target} µs; {best['path']} {best['us_per_tuple']:.3f} µs "
+            f"(recall {best['recall']:.4f}, {best['percent_of_peak']:.2f}% of peak); limit "
+            f"{limit:.4f} µs; {best['us_per_tuple'] / target:.1f}x the target."
+        )
+    floats = []
+    for chain, rows in compare.items():
+        for path in ("scalar", "batched"):
+            one = {
+                r["precision"]: r["us_per_tuple"]
+                for r in rows
+                if r["path"] == path and r["threads"] == 1
+            }
+            if "double" in one and "float" in one:
+                floats.append(f"{chain} {path} {one['double'] / one['float']:.2f}x")
+    if floats:
+        lines += [
+            "",
+            "float over double (one thread; target ≥ 1.7x): " + ", ".join(floats) + ". Float "
+            "accuracy: recall in the rows above, and docs/accuracy.md.",
+        ]
+    scaling = []
+    for chain, rows in compare.items():
+        for path in ("scalar", "batched"):
+            t = {
+                r["threads"]: r["us_per_tuple"]
+                for r in rows
+                if r["path"] == path and r["precision"] == "double"
+            }
+            if 1 in t and 2 in t:
+                scaling.append(f"{chain} {path} {t[1] / t[2]:.2f}x")
+    if scaling:
+        lines += [
+            "",
+            "Two threads over one (double; target ≥ 1.8x): " + ", ".join(scaling) + ".",
         ]
     lines += ["", "## Profiling notes", ""]
     for chain, rows in compare.items():

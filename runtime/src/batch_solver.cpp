@@ -9,8 +9,7 @@
 #include "specpoly/batch_solver.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/global_control.h>
+#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -42,12 +41,14 @@ int chain_index(const std::string& name) {
 
 using Clock = std::chrono::steady_clock;
 
-// Per thread: a chunk's tuple states and lane groups, allocated once.
+// Per thread: a chunk's tuple states and lane groups (a few hundred kB), allocated once per
+// thread and lane width and kept across calls: building them per call cost 5% of an R tuple.
 template <typename Scalar>
 struct Work {
-  explicit Work(int lanes) : groups((kChunk + lanes - 1) / lanes) {
+  explicit Work(int width) : lanes(width), groups((kChunk + width - 1) / width) {
     for (auto& g : groups) g = std::make_unique<LaneBlock<Scalar>>();
   }
+  int lanes;
   std::vector<std::unique_ptr<LaneBlock<Scalar>>> groups;
   TupleState<Scalar> states[kChunk];
   std::optional<Phases<Scalar>> phases[kChunk];
@@ -55,10 +56,18 @@ struct Work {
 };
 
 template <typename Scalar>
+Work<Scalar>& thread_work(int lanes) {
+  thread_local std::unique_ptr<Work<Scalar>> work;
+  if (!work || work->lanes != lanes) work = std::make_unique<Work<Scalar>>(lanes);
+  return *work;
+}
+
+template <typename Scalar>
 class ChunkSolver {
  public:
-  ChunkSolver(const LaneStages<Scalar>& stages, int chain, const Options& options)
-      : stages_(stages), chain_(chain), options_(options) {}
+  ChunkSolver(const LaneStages<Scalar>& stages, int chain, const ChainKernels<Scalar>* kernels,
+              const Options& options)
+      : stages_(stages), chain_(chain), kernels_(kernels), options_(options) {}
 
   void solve(const Query* queries, int count, Result* out, Work<Scalar>& w, bool timed) const {
     const int lanes = stages_.lanes;
@@ -71,7 +80,7 @@ class ChunkSolver {
       t = now;
     };
     for (int i = 0; i < count; ++i) {
-      w.phases[i].emplace(queries[i], options_);
+      w.phases[i].emplace(queries[i], options_, kernels_);
       w.phases[i]->pack(w.states[i]);
     }
     for (int g = 0; g < groups; ++g) transpose_in(w, g, count);
@@ -163,6 +172,7 @@ class ChunkSolver {
 
   const LaneStages<Scalar>& stages_;
   int chain_;
+  const ChainKernels<Scalar>* kernels_;
   const Options& options_;
 };
 
@@ -216,18 +226,20 @@ std::vector<Result> solve_typed(const std::vector<Query>& queries, const Options
   Phases<Scalar> check(queries[0], options);  // the query errors of solve(), before any thread
   (void)check;
   const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
-  const ChunkSolver<Scalar> solver(stages, chain_index(chain), options);
-  tbb::enumerable_thread_specific<Work<Scalar>> work([&] { return Work<Scalar>(stages.lanes); });
+  const ChunkSolver<Scalar> solver(stages, chain_index(chain), kernels, options);
+  tbb::combinable<BatchTimes> spent;
   parallel_ranges(queries.size(), grain, batch.threads, [&](size_t begin, size_t end) {
-    Work<Scalar>& w = work.local();
+    Work<Scalar>& w = thread_work<Scalar>(stages.lanes);
+    w.times = BatchTimes{};
     for (size_t i = begin; i < end; i += kChunk) {
       const int count = static_cast<int>(std::min(end - i, size_t(kChunk)));
       solver.solve(queries.data() + i, count, results.data() + i, w, times != nullptr);
     }
+    add_times(spent.local(), w.times);
   });
   if (times) {
     *times = BatchTimes{};
-    for (const Work<Scalar>& w : work) add_times(*times, w.times);
+    spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
   }
   return results;
 }

@@ -64,8 +64,13 @@ bool parallel_normals(const Triangle& t) {
 
 template <typename Scalar>
 Phases<Scalar>::Phases(const Query& query, const Options& options)
+    : Phases(query, options, find_chain<Scalar>(query.chain)) {}
+
+template <typename Scalar>
+Phases<Scalar>::Phases(const Query& query, const Options& options,
+                       const ChainKernels<Scalar>* kernels)
     : query_(query),
-      kernels_(find_chain<Scalar>(query.chain)),
+      kernels_(kernels),
       newton_steps_(options.newton_steps >= 0 ? options.newton_steps
                                               : (sizeof(Scalar) == sizeof(float) ? 4 : 2)),
       inside_tolerance_(options.inside_tolerance >= 0 ? options.inside_tolerance

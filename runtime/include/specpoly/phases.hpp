@@ -35,6 +35,9 @@ template <typename Scalar>
 class Phases {
  public:
   Phases(const Query& query, const Options& options);
+  // With the chain's kernels already looked up (the batch API: one lookup per batch, not per
+  // tuple); they must be query.chain's.
+  Phases(const Query& query, const Options& options, const ChainKernels<Scalar>* kernels);
   void pack(TupleState<Scalar>& s) const;
   void coefficients(TupleState<Scalar>& s) const;
   void bezout(TupleState<Scalar>& s) const;
