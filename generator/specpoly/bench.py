@@ -57,6 +57,36 @@ def throughput(chain: Chain, us_per_tuple: float, precision: str, threads: int) 
     }
 
 
+def _spin(n: int) -> int:
+    total = 0
+    for i in range(n):
+        total += i * i
+    return total
+
+
+def parallel_capacity(n: int = 4_000_000) -> float:
+    """How many single-threaded busy loops' worth of work two run at once on this machine.
+
+    Two processes each run the loop that one runs alone; the ratio of work per second is what
+    two threads can gain at most here (2.0 on two free cores, less where the two logical cores
+    share one physical core or the host is busy).
+    """
+    import multiprocessing
+
+    begin = time.perf_counter()
+    _spin(n)
+    one = time.perf_counter() - begin
+    context = multiprocessing.get_context("fork")
+    begin = time.perf_counter()
+    workers = [context.Process(target=_spin, args=(n,)) for _ in range(2)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    two = time.perf_counter() - begin
+    return 2 * one / two
+
+
 def machine() -> str:
     """A one-line description of this machine's processor."""
     model = platform.processor() or platform.machine()
@@ -452,7 +482,14 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
             "",
             *markdown_table(header, body),
         ]
+    capacity = sorted(parallel_capacity() for _ in range(3))
     lines += [
+        "",
+        f"Two single-threaded busy loops (one per process) run at {capacity[0]:.2f}x, "
+        f"{capacity[1]:.2f}x and {capacity[2]:.2f}x the work per second of one on this machine "
+        "(three tries, measured when this file was written): the most two threads can gain "
+        "here, whatever the code. Its two logical cores share a host that is not idle, so the "
+        "2-thread rows are bounded by that, and noisy.",
         "",
         "### Against the targets",
         "",
@@ -525,19 +562,22 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
         "",
         "The stage clocks read the clock once per chunk of 32 tuples per stage (a few ns per "
         "tuple). What they show: the generated kernels (coefficients, Bézout, determinant) "
-        "shrink with the lane count, as branch-free code should; the root stage (Bernstein "
-        "conversion, 16-piece de Casteljau subdivision, sign-variation tests, then lockstep "
-        "Newton on the isolated brackets) costs a fraction of the scalar recursive isolation, "
-        "and the few lanes it cannot settle (a close pair, a root at a piece end, a coefficient "
-        "within rounding of zero: a few percent of R and T tuples) run find_roots, counted in "
-        "the same stage. What remains is per tuple and scalar: `pack` (normalising the geometry, "
-        "the gauge axis) and `validation` (the u-roots of a at each v, the Newton polish on "
-        "(a, b), the double-precision physics check and the path list, whose allocations "
-        "show), now the larger part of a batched R or T tuple; vectorising them is the next "
-        "step toward the peak. Multi-vertex chains run the scalar bisection solver tuple by "
-        "tuple, spread over the threads (its determinant scan already runs pieces in SIMD "
-        "lanes). Two threads on this 2-core virtual machine share it with whatever else runs "
-        "there, so the 2-thread rows are a lower bound of the scaling.",
+        "shrink with the lane count, as branch-free code should, to a few percent of a tuple. "
+        "The root stage (Bernstein conversion, de Casteljau subdivision into up to 16 pieces, "
+        "sign-variation tests, lockstep Newton on the isolated brackets) costs a fraction of "
+        "the scalar recursive isolation; the lanes it cannot settle (a close pair, a root at a "
+        "piece end, a coefficient within rounding of zero or within find_roots' tangency band) "
+        "run find_roots inside the same stage: about 4% of R and 5% of T tuples in double, but "
+        "14% of R and half of T tuples in float, whose determinants sit close to their "
+        "rounding noise (the band is 64 eps of the term size), which is why float T gains "
+        "least. What remains is per tuple and scalar: `pack` (normalising the geometry, the "
+        "gauge axis) and `validation` (the u-roots of a at each v, the Newton polish on (a, b), "
+        "the double-precision physics check, the path list and its allocations): half of a "
+        "batched R or T tuple, and the same in float as in double (float polishes with 4 "
+        "Newton steps instead of 2), so float is no faster than double overall. Vectorising "
+        "the candidate polish and packing is the next step toward the peak. Multi-vertex "
+        "chains run the scalar bisection solver tuple by tuple, spread over the threads (its "
+        "determinant scan already runs pieces in SIMD lanes).",
     ]
     return lines
 

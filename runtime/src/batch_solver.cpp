@@ -190,10 +190,13 @@ template <typename Body>
 void parallel_ranges(size_t n, int grain, int threads, const Body& body) {
   const int concurrency =
       threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (concurrency == 1 || n <= size_t(grain)) {
+  if (concurrency == 1 || n <= 1) {
     body(size_t(0), n);
     return;
   }
+  // A batch smaller than a task per thread is split evenly instead (60 RRR tuples would
+  // otherwise be one task of 256).
+  grain = std::max(1, std::min(grain, int((n + size_t(concurrency) - 1) / size_t(concurrency))));
   tbb::task_arena arena(concurrency);
   arena.execute([&] {
     tbb::parallel_for(
