@@ -10,9 +10,10 @@ from specpoly import runtime
 from specpoly.forward import as_batch, plant_many
 from specpoly.scoring import score_answers
 
-# uv of the first vertex: both paths polish to rounding in double; float's polish stops near its
-# own rounding, and the batched stages round the determinant's roots differently.
-UV_TOLERANCE = {"double": 1e-9, "float": 1e-4}
+# uv of the first vertex: both paths polish to rounding in double. In float the polish stops near
+# float's own accuracy, which on ill-conditioned T tuples is a few 1e-4: there the two float
+# answers differ by up to 2e-4 while each lies within 2e-4 of the double one.
+UV_TOLERANCE = {"double": 1e-9, "float": 5e-4}
 
 
 def _lanes():

@@ -60,10 +60,11 @@ std::vector<Query> tuples(const std::string& chain, int count, bool planted, uns
 }
 
 // Positions agree to this, relative to the unit-sized geometry: double answers are polished to
-// rounding on both paths; float's polish stops near its own rounding, a few ulps of 1e-7 apart.
+// rounding on both paths; float's polish stops near float's own accuracy, which on
+// ill-conditioned T tuples is a few 1e-4 (tests/test_batch.py says more).
 template <typename Scalar>
 double position_tolerance() {
-  return sizeof(Scalar) == sizeof(float) ? 1e-4 : 1e-9;
+  return sizeof(Scalar) == sizeof(float) ? 5e-4 : 1e-9;
 }
 
 template <typename Scalar>

@@ -9,12 +9,13 @@
 // (the first and last coefficients) then differ in sign. Each such root is refined by safeguarded
 // Newton steps on the monomial form, all roots of all lanes in lockstep.
 //
-// A lane where some piece has V >= 2, or a coefficient within rounding of zero (a root at a
-// piece end, a close pair, a tangency, or a polynomial that is rounding noise), is handed back to
-// the caller as a fallback lane, for find_roots' complete treatment of exactly those cases
-// (tangencies, double roots split by rounding, exact zeros). The minimum of a polynomial on a
-// piece is at least its smallest Bernstein coefficient, so a root or near-root inside a piece
-// with all coefficients clear of zero and V <= 1 cannot go unseen: completeness is find_roots'.
+// A lane where some piece has V >= 2, a coefficient within rounding of zero (a root at a piece
+// end, a close pair, a polynomial that is rounding noise), or room for an extremum inside
+// find_roots' tangency band, is handed back to the caller as a fallback lane, for find_roots'
+// complete treatment of exactly those cases (tangencies, double roots split by rounding, exact
+// zeros). |p| on a piece is at least its smallest coefficient's magnitude where they share a
+// sign, and p is monotonic where consecutive differences share one, so a piece settled here
+// holds no such case: completeness is find_roots'.
 #pragma once
 
 #include <cmath>
@@ -132,7 +133,9 @@ struct Leaves {
   B left[kLeaves], right[kLeaves];
   int span[kLeaves];
   typename Lanes<B>::Mask unsure, alive;
-  B noise;
+  B noise;  // rounding of a coefficient
+  B lo, width;
+  const B* abs_p;  // |p_i|: find_roots' tangency band is 64 eps sum |p_i| |x|^i
 };
 
 // Classifies Bernstein coefficients q of a piece: sign variations 0 (no root), 1 (one root),
@@ -144,13 +147,31 @@ inline void subdivide(const B* q, Leaves<B, kLeaves>& leaves) {
   using L = Lanes<B>;
   using M = typename L::Mask;
   const B one(1), zero(0);
-  B variations(0);
+  B variations(0), slope_changes(0);
   M near_zero = L::abs(q[0]) <= leaves.noise;
+  // The band at the piece's end farthest from 0 bounds it anywhere on the piece.
+  constexpr int kParts = 1 << (kLaneRootDepth - Depth);
+  const B x0 = leaves.lo + leaves.width * B(double(Index) / kParts);
+  const B x1 = leaves.lo + leaves.width * B(double(Index + 1) / kParts);
+  const B far = L::max(L::abs(x0), L::abs(x1));
+  B terms = leaves.abs_p[N];
+  for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, leaves.abs_p[i]);
+  using S = typename L::Scalar;
+  const B band = L::max(leaves.noise, B(S(64) * std::numeric_limits<S>::epsilon()) * terms);
+  M in_band = L::abs(q[0]) <= band;
+  M flat = L::none();
+  const B slope_noise = B(2) * leaves.noise;
   for (int i = 0; i < N; ++i) {
     variations = variations + L::select(opposite(q[i], q[i + 1]), one, zero);
     near_zero = near_zero || L::abs(q[i + 1]) <= leaves.noise;
+    in_band = in_band || L::abs(q[i + 1]) <= band;
+    const B d = q[i + 1] - q[i];
+    flat = flat || L::abs(d) <= slope_noise;
+    if (i > 0) slope_changes = slope_changes + L::select(opposite(q[i] - q[i - 1], d), one, zero);
   }
-  const M unsettled = leaves.alive && (near_zero || variations > one);
+  const M monotonic = !flat && slope_changes == zero;
+  const M clear = !near_zero && (!in_band || (variations == one && monotonic));
+  const M unsettled = leaves.alive && (!clear || variations > one);
   if (Depth == 0 || !L::any(unsettled)) {
     constexpr int g = Index << Depth;
     leaves.single[g] = leaves.alive && !unsettled && variations == one;
@@ -232,16 +253,22 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   B scale(0);
   for (int i = 0; i <= N; ++i) scale = L::max(scale, L::abs(top[i]));
   // Coefficients this close to zero may have the wrong sign: the conversion errs by about
-  // (N + 1) eps times the largest coefficient, and each halving adds a rounding. The bound also
-  // covers find_roots' tangency band, 64 eps sum |p_i| |x|^i: a piece where p comes that close
-  // to zero has a coefficient at most that large (the smallest one bounds p from below), and goes
-  // to find_roots, which decides whether it is a tangential root.
-  B term_size(0);
+  // (N + 1) eps times the largest coefficient, and each halving adds a rounding.
+  //
+  // find_roots also reports tangential roots: extrema where |p| is within 64 eps of the term
+  // size sum |p_i| |x|^i, with or without a sign change next to them. A piece may only be
+  // settled here if it cannot hold such an extremum: either all its coefficients clear that
+  // band (the smallest one bounds |p| from below), or it has one root and p is monotonic on it
+  // (the differences of consecutive coefficients, p' in Bernstein form up to a positive factor,
+  // all of one sign and clear of their rounding).
   const B rmax = L::max(one, L::max(L::abs(lo), L::abs(hi)));
-  for (int i = N; i >= 0; --i) term_size = L::fma(term_size, rmax, L::abs(p[i]));
+  B abs_p[N + 1];
+  for (int i = 0; i <= N; ++i) abs_p[i] = L::abs(p[i]);
   detail::Leaves<B, kLeaves> leaves;
-  leaves.noise =
-      L::max(B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale, B(S(64) * eps) * term_size);
+  leaves.noise = B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale;
+  leaves.lo = lo;
+  leaves.width = width;
+  leaves.abs_p = abs_p;
   leaves.alive = alive;
   leaves.unsure = L::none();
   for (int g = 0; g < kLeaves; ++g) {
