@@ -72,18 +72,20 @@ def test_dense_kernels_match_the_derivation(rt, chain):
                 assert abs(value - truth) <= 1e-12 * size, (name, value, truth)
 
 
-@pytest.mark.parametrize("chain,count,minimum", [("R", 60, 60), ("T", 60, 58), ("RR", 6, 6)])
+@pytest.mark.parametrize("chain,count,minimum", [("R", 60, 60), ("T", 60, 60), ("RR", 6, 6)])
 def test_qz_solver_finds_planted_paths(rt, chain, count, minimum):
-    """The companion-pencil QZ solver as an independent route to the same paths.
+    """The eigenvalue solver as an independent route to the same paths (a slow cross-check).
 
-    It misses 2 of these 60 T cases (cases 11 and 50: no eigenvalue of the pencil lands in the
-    interval, not diagnosed yet), which expand finds; it is a slow cross-check, not a default.
+    It once missed 2 to 3 of these T cases, depending on what ran before: Eigen's QZ failed to
+    converge where its exceptional shifts, drawn from std::rand, were unlucky. Pencils with an
+    invertible R(s) now go through a real Schur form instead.
     """
     rng = np.random.default_rng(21)
     cases = [plant_chain(rng, chain) for _ in range(count)]
     answers = rt.solve_batch(chain, *as_batch(cases), solver="qz")
     found = 0
-    for case, answer in zip(cases, answers):
+    missed = []
+    for index, (case, answer) in enumerate(zip(cases, answers)):
         hit = False
         for path in answer["paths"]:
             positions = [np.array(v["position"]) for v in path["vertices"]]
@@ -91,7 +93,9 @@ def test_qz_solver_finds_planted_paths(rt, chain, count, minimum):
             assert ok, why
             hit |= all(np.linalg.norm(p - q) < 1e-6 for p, q in zip(positions, case.positions))
         found += hit
-    assert found >= minimum
+        if not hit:
+            missed.append(index)
+    assert found >= minimum, f"missed cases {missed}"
 
 
 def test_query_defaults_are_the_runtime_defaults(rt):
@@ -131,3 +135,18 @@ def test_sqrt_table_option_changes_the_systems_and_is_checked(rt):
         rt.solve_batch("TR", *batch, sqrt_table=gap)
     with pytest.raises(ValueError, match=r"sqrt_table\[0\]: values must be finite"):
         rt.solve_batch("TR", *batch, sqrt_table=[[0.0, 1.0, float("nan"), 1.0, 1.0, 1.0]])
+
+
+@pytest.mark.parametrize("chain,count", [("T", 60), ("RR", 4)])
+def test_qz_answers_do_not_depend_on_what_ran_before(rt, chain, count):
+    rng = np.random.default_rng(21)
+    cases = [plant_chain(rng, chain) for _ in range(count)]
+    arrays = as_batch(cases)
+
+    def positions(answer):
+        return [v["position"] for p in answer["paths"] for v in p["vertices"]]
+
+    together = [positions(a) for a in rt.solve_batch(chain, *arrays, solver="qz", threads=2)]
+    for i in reversed(range(count)):
+        alone = rt.solve_batch(chain, *(a[i : i + 1] for a in arrays), solver="qz", threads=1)
+        assert positions(alone[0]) == together[i], i

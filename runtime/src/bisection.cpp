@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <limits>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -19,8 +21,8 @@
 namespace specpoly {
 namespace {
 
-// Real eigenvalues in [lo, hi] of the matrix polynomial R(v) = sum_k R_k v^k, from its companion
-// pencil (A - v B) with Eigen's real QZ (at most 100 iterations). The coefficient matrices come
+// Real eigenvalues in [lo, hi] of the matrix polynomial R(v) = sum_k R_k v^k, from a block
+// companion matrix after a Moebius change of variable (below). The coefficient matrices come
 // from the same Chionh-Zhang-Goldman recurrence, on polynomial entries.
 template <typename Scalar>
 void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Scalar hi,
@@ -48,26 +50,74 @@ void qz_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Sc
     const Poly& p = r[i][j];
     return size_t(k) < p.size() ? p[size_t(k)] : 0.0;
   };
-  // First companion form: A x = v B x with blocks [0 I; ...; -R0 -R1 ... -R(d-1)], B = diag(I, Rd).
-  const int size = n * d;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(size, size), B = Eigen::MatrixXd::Identity(size, size);
+  // R_k, symmetric (the Bezout matrix is).
+  std::vector<Eigen::MatrixXd> rk(size_t(d) + 1, Eigen::MatrixXd::Zero(n, n));
+  for (int k = 0; k <= d; ++k)
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j) rk[size_t(k)](i, j) = rk[size_t(k)](j, i) = coefficient(i, j, k);
+  // v = s + 1 / w: w^d R(s + 1 / w) = sum_k R_k (s w + 1)^k w^(d - k) has the leading matrix
+  // R(s), invertible for a shift s off the roots, and its trailing one R_d may be singular (the
+  // infinite eigenvalues become w = 0). So the eigenvalues are those of one monic block
+  // companion matrix, by Eigen's real Schur form, which (unlike its QZ, whose exceptional shifts
+  // draw from std::rand) gives the same answer whatever ran before.
+  for (const double shift : {-0.61803398875, -1.41421356237, 2.23606797750}) {
+    const double s = double(lo) + (shift < 0 ? shift : double(hi - lo) + shift - 1);
+    std::vector<Eigen::MatrixXd> q(size_t(d) + 1, Eigen::MatrixXd::Zero(n, n));
+    for (int k = 0; k <= d; ++k) {
+      // (s w + 1)^k = sum_m C(k, m) s^m w^m, times w^(d - k): the power of w is m + d - k.
+      double binomial = 1, power = 1;
+      for (int m = 0; m <= k; ++m) {
+        q[size_t(m + d - k)] += rk[size_t(k)] * (binomial * power);
+        binomial = binomial * double(k - m) / double(m + 1);
+        power *= s;
+      }
+    }
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lead(q[size_t(d)]);
+    const double size = q[size_t(d)].cwiseAbs().maxCoeff();
+    const double pivot = lead.matrixLU().diagonal().cwiseAbs().minCoeff();
+    if (!(size > 0) || !(pivot > 1e-10 * size)) continue;
+    const int total = n * d;
+    Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(total, total);
+    for (int blk = 0; blk + 1 < d; ++blk)
+      companion.block(blk * n, (blk + 1) * n, n, n) = Eigen::MatrixXd::Identity(n, n);
+    for (int m = 0; m < d; ++m)
+      companion.block((d - 1) * n, m * n, n, n) = -lead.solve(q[size_t(m)]);
+    const Eigen::EigenSolver<Eigen::MatrixXd> eigen(companion, false);
+    if (eigen.info() != Eigen::Success) continue;
+    for (Eigen::Index i = 0; i < total; ++i) {
+      const std::complex<double> w = eigen.eigenvalues()(i);
+      if (!(std::abs(w) > 0)) continue;
+      const std::complex<double> v = s + 1.0 / w;
+      // A double root can come out as a complex pair a rounding away from the real axis.
+      if (std::abs(v.imag()) > 1e-6 * (1 + std::abs(v.real()))) continue;
+      if (v.real() >= double(lo) && v.real() <= double(hi)) roots.push_back(Scalar(v.real()));
+    }
+    return;
+  }
+  // A pencil singular at every shift (RR's Bezout matrices lose rank for every v): the generalised
+  // problem, by QZ. Its exceptional shifts draw from std::rand, so the draws restart from one seed
+  // under a lock, and a tuple's roots do not depend on what was solved before or beside it.
+  const int total = n * d;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(total, total),
+                  B = Eigen::MatrixXd::Identity(total, total);
   for (int blk = 0; blk + 1 < d; ++blk)
     for (int i = 0; i < n; ++i) A(blk * n + i, (blk + 1) * n + i) = 1.0;
-  for (int k = 0; k < d; ++k)
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) A((d - 1) * n + i, k * n + j) = -coefficient(i, j, k);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) B((d - 1) * n + i, (d - 1) * n + j) = coefficient(i, j, d);
+  for (int k = 0; k < d; ++k) A.block((d - 1) * n, k * n, n, n) = -rk[size_t(k)];
+  B.block((d - 1) * n, (d - 1) * n, n, n) = rk[size_t(d)];
   Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
   ges.setMaxIterations(100);
-  ges.compute(A, B, false);
+  {
+    static std::mutex seeded;
+    const std::lock_guard<std::mutex> lock(seeded);
+    std::srand(1);
+    ges.compute(A, B, false);
+  }
   if (ges.info() != Eigen::Success) return;
-  for (Eigen::Index i = 0; i < size; ++i) {
+  for (Eigen::Index i = 0; i < total; ++i) {
     const std::complex<double> alpha = ges.alphas()(i);
     const double beta = ges.betas()(i);
     if (!(std::abs(beta) > 0)) continue;
     const std::complex<double> v = alpha / beta;
-    // A double root can come out as a complex pair a rounding away from the real axis.
     if (std::abs(v.imag()) > 1e-6 * (1 + std::abs(v.real()))) continue;
     if (v.real() >= double(lo) && v.real() <= double(hi)) roots.push_back(Scalar(v.real()));
   }

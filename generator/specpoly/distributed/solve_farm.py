@@ -16,7 +16,7 @@ from rich.console import Console
 
 from .. import runtime
 from ..query import Query, QueryError
-from ..solve import solve
+from ..solve import solve_many
 from .cluster import WorkersLost, worker_threads
 from .progress import ProgressHook, completed
 
@@ -32,14 +32,18 @@ def solve_partition(queries: Sequence[Query], labels: Sequence[str]) -> list[dic
         QueryError: the worker's runtime rejects a query, named by its ``FILE:LINE``.
     """
     rt = runtime.load()
-    answers = []
+    try:
+        return solve_many(list(queries))
+    except rt.QueryError:
+        pass
+    # Which query the runtime rejects, for the message (its exception type exists only where
+    # the extension is loaded).
     for query, label in zip(queries, labels, strict=True):
         try:
-            answers.append(solve(query))
+            solve_many([query])
         except rt.QueryError as error:
-            # The runtime's exception type exists only where the extension is loaded.
             raise QueryError(f"{label}: {error}") from None
-    return answers
+    raise AssertionError("a partition failed but none of its queries does")
 
 
 def partitions(count: int, size: int) -> list[range]:
