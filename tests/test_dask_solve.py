@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -12,7 +13,12 @@ from distributed import Client, LocalCluster
 from conftest import jsonl, planted, without_timing
 from specpoly import runtime
 from specpoly.cli import main
-from specpoly.distributed.solve_farm import default_partition_size, partitions, solve_queries
+from specpoly.distributed.solve_farm import (
+    default_partition_size,
+    partitions,
+    solve_partition,
+    solve_queries,
+)
 from specpoly.query import QueryError, load_jsonl
 from specpoly.solve import solve
 
@@ -54,6 +60,16 @@ def test_jsonl_lines_are_labelled_and_bad_lines_named(available):
         with pytest.raises(QueryError) as error:
             load_jsonl(text, "q.jsonl", available)
         assert str(error.value).startswith(message), str(error.value)
+
+
+def test_a_query_a_worker_s_runtime_rejects_is_named_by_its_line(available):
+    # As on a worker built without a chain the client has: the partition fails as one batch,
+    # and the message names the query's FILE:LINE.
+    queries, labels = load_jsonl(jsonl(planted("R", 3, 1)), "q.jsonl", available)
+    queries[1] = dataclasses.replace(queries[1], chain="RRRR")
+    with pytest.raises(QueryError) as error:
+        solve_partition(queries, labels)
+    assert str(error.value).startswith("q.jsonl:2: chain: 'RRRR' has no generated kernel")
 
 
 def test_the_cluster_answers_in_input_order_as_one_process_does(client, available):
