@@ -5,15 +5,6 @@
 #include "specpoly/bench.hpp"
 
 namespace specpoly {
-namespace {
-
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  const size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
-}  // namespace
 
 BenchResult bench_batch(const std::vector<Query>& queries, Precision precision,
                         const Options& options, const BatchOptions& batch, int repeats) {

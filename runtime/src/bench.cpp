@@ -10,12 +10,6 @@
 namespace specpoly {
 namespace {
 
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  const size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
 // Tuples run in blocks small enough for their states to stay in cache; within a block each
 // phase runs over every tuple between two clock reads, so a clock read costs a fraction of a
 // nanosecond per tuple and phases are timed directly, not by difference.
@@ -139,6 +133,12 @@ BenchResult bench_typed(const std::vector<Query>& queries, const Options& option
 }
 
 }  // namespace
+
+double median(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  const size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
 
 BenchResult bench(const std::vector<Query>& queries, Precision precision, const Options& options,
                   int repeats) {

@@ -20,6 +20,9 @@ struct BenchResult {
   double systems = 0;          // bisection: polynomial systems solved per tuple
 };
 
+// The median of repeated timings (the mean of the middle two for an even count).
+double median(std::vector<double> x);
+
 BenchResult bench(const std::vector<Query>& queries, Precision precision, const Options& options,
                   int repeats);
 
