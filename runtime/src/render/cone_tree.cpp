@@ -1071,32 +1071,29 @@ void tuples(const std::vector<const ConeTree*>& trees, const std::string& letter
     e[0] = negated(cap_to_point(*trees[0], *nd[0], a));
     for (int j = 1; j < k; ++j) e[j] = cap_between(*trees[j - 1], *nd[j - 1], *trees[j], *nd[j]);
     e[k] = cap_to_point(*trees[k - 1], *nd[k - 1], b);
-    if (all_leaves) {
-      // First, as it is what separates touching triangles, the bulk of a smooth surface's pairs.
-      int side_p[kMaxChain], side_q[kMaxChain];
-      for (int i = 0; i < k; ++i) {
-        side_p[i] = i == 0 ? point_side(*leaf[i], a) : triangle_side(*leaf[i], *leaf[i - 1]);
-        side_q[i] = i == k - 1 ? point_side(*leaf[i], b) : triangle_side(*leaf[i], *leaf[i + 1]);
-      }
-      if (!segments_may_hold(k, leaf, nd, letters, e, side_p, side_q, min_segment, slack)) {
-        ++culled;
-        continue;
-      }
+    // Sides of each leaf's plane: of the neighbouring point, triangle or box (0: unknown).
+    int side_p[kMaxChain] = {}, side_q[kMaxChain] = {};
+    for (int i = 0; i < k; ++i) {
+      if (!leaf[i]) continue;
+      side_p[i] = i == 0 ? point_side(*leaf[i], a)
+                         : (leaf[i - 1] ? triangle_side(*leaf[i], *leaf[i - 1])
+                                        : box_side(*leaf[i], *nd[i - 1]));
+      side_q[i] = i == k - 1 ? point_side(*leaf[i], b)
+                             : (leaf[i + 1] ? triangle_side(*leaf[i], *leaf[i + 1])
+                                            : box_side(*leaf[i], *nd[i + 1]));
+    }
+    // First, as it is what separates touching triangles, the bulk of a smooth surface's pairs.
+    if (all_leaves &&
+        !segments_may_hold(k, leaf, nd, letters, e, side_p, side_q, min_segment, slack)) {
+      ++culled;
+      continue;
     }
     bool ok = true;
     for (int i = 0; ok && i < k; ++i) {
-      int sp = 0, sq = 0;
       const Vec* P = i == 0 ? &a : (leaf[i - 1] ? leaf[i - 1]->q.data() : nullptr);
       const Vec* Q = i == k - 1 ? &b : (leaf[i + 1] ? leaf[i + 1]->q.data() : nullptr);
-      if (leaf[i]) {
-        sp = i == 0 ? point_side(*leaf[i], a)
-                    : (leaf[i - 1] ? triangle_side(*leaf[i], *leaf[i - 1])
-                                   : box_side(*leaf[i], *nd[i - 1]));
-        sq = i == k - 1 ? point_side(*leaf[i], b)
-                        : (leaf[i + 1] ? triangle_side(*leaf[i], *leaf[i + 1])
-                                       : box_side(*leaf[i], *nd[i + 1]));
-      }
-      ok = vertex_may_hold(letters[i], negated(e[i]), e[i + 1], *nd[i], leaf[i], sp, sq, slack[i]);
+      ok = vertex_may_hold(letters[i], negated(e[i]), e[i + 1], *nd[i], leaf[i], side_p[i],
+                           side_q[i], slack[i]);
       // The plane of incidence, where the neighbours are points or triangles.
       if (ok && leaf[i] && P && Q)
         ok = coplanar_may_hold(*leaf[i], P, i == 0 ? 1 : 3, Q, i == k - 1 ? 1 : 3, slack[i]);
