@@ -34,8 +34,10 @@ std::unique_ptr<ConeTree> build_tree(const Scene& scene, bool conductors, bool d
   return std::make_unique<ConeTree>(std::move(triangles), options);
 }
 
-// Tests of pieces per tuple: one costs about as much as 256 flops of a chain's kernels (measured
-// on the ring's RR and the slab's TT), and the kernels are a fair proxy for a chain's solve.
+// Tests of pieces per tuple, in proportion to the chain's kernel flops as a proxy for its solve.
+// The scale was picked on two scenes: on the ring, RR (15k flops) did best at 64 tests (256 cost
+// more pruning time than the solves they saved); on the slab, TT (627k flops) kept ~5 pairs per
+// point at 2450 tests against ~160 at 64.
 int refine_budget(const std::string& letters) {
   const ChainKernels<double>* kernels = find_chain<double>(letters);
   const int flops = kernels ? kernels->flops : 0;
