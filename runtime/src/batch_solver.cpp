@@ -22,6 +22,7 @@
 #include "batch/lane_stages.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/phases.hpp"
+#include "specpoly/polish_rules.hpp"
 #include "specpoly/solver.hpp"
 
 namespace specpoly {
@@ -109,6 +110,7 @@ class ChunkSolver {
       for (int r = 0; r < s.v_count; ++r) blk.roots[lane][r] = s.v_roots[r];
     }
     lap(w.times.roots);
+    for (int g = 0; g < groups; ++g) stages_.candidates(chain_, *w.groups[g]);
     for (int i = 0; i < count; ++i) {
       finish(*w.phases[i], w.states[i], *w.groups[i / lanes], i % lanes);
       out[i] = std::move(w.states[i].result);
@@ -124,6 +126,8 @@ class ChunkSolver {
     LaneBlock<Scalar>& blk = *w.groups[g];
     blk.lanes = lanes;
     blk.slack = Scalar(w.phases[0]->inside_tolerance());
+    blk.newton_steps = w.phases[0]->newton_steps();
+    blk.candidate_tolerance = Scalar(candidate_tolerance<Scalar>());
     const int n = w.states[0].kernels->input_count;
     for (int i = 0; i < lanes; ++i) {
       const int tuple = std::min(g * lanes + i, count - 1);
@@ -167,6 +171,21 @@ class ChunkSolver {
     int degree = s.det_degree;
     while (degree > 0 && s.det[degree] == Scalar(0)) --degree;
     stats.det_degree = degree;
+    if (flags & batch::kLaneValidateScalar) {
+      ph.validate(s);
+      return;
+    }
+    // The lanes polished the candidates; a path whose curves graze seeds its neighbour, which
+    // only the scalar validation searches: then it redoes the tuple.
+    thread_local std::vector<std::pair<Scalar, Scalar>> siblings;
+    siblings.clear();
+    for (int c = 0; c < blk.cand_count[lane]; ++c)
+      if (blk.cand_ok[lane][c])
+        ph.accept_candidate(s, blk.cand_u[lane][c], blk.cand_v[lane][c], blk.cand_g[lane][c],
+                            &siblings);
+    if (siblings.empty()) return;
+    s.result.paths.clear();
+    stats.candidates = stats.rejected = 0;
     ph.validate(s);
   }
 

@@ -8,6 +8,7 @@
 #include "specpoly/bisection.hpp"
 #include "specpoly/bivariate.hpp"
 #include "specpoly/phases.hpp"
+#include "specpoly/polish_rules.hpp"
 #include "specpoly/reduced_resultant.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/validate.hpp"
@@ -22,11 +23,6 @@ constexpr double default_inside_tolerance() {
 template <typename Scalar>
 constexpr double default_law_tolerance() {
   return sizeof(Scalar) == sizeof(float) ? 2e-3 : 1e-6;
-}
-// A candidate u must make the other polynomial this small relative to its term sizes.
-template <typename Scalar>
-constexpr double candidate_tolerance() {
-  return sizeof(Scalar) == sizeof(float) ? 5e-2 : 1e-5;
 }
 
 // An axis along the plane-of-incidence normal keeps the reflection constraint free of a shared
@@ -266,9 +262,6 @@ void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
   s.result.stats.det_degree = degree;
 }
 
-// Newton steps for a candidate that the default polish left unconverged.
-constexpr int kMorePolishSteps = 24;
-
 template <typename Scalar>
 void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<Scalar>& fa,
                                    const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v,
@@ -282,12 +275,17 @@ void Phases<Scalar>::add_candidate(TupleState<Scalar>& s, const ExpandBivariate<
   auto converged = [&] {
     return abs(f[0]) <= tolerance * (size[0] + noise) && abs(f[1]) <= tolerance * (size[1] + noise);
   };
-  // At a near-double root Newton only halves the error per step: the few default steps leave
-  // the candidate short, so it gets more (newton_polish stops a seed that stops converging).
-  // Only a candidate already near a root is worth them: spurious ones sit at residuals near 1.
-  const bool near = abs(f[0]) <= Scalar(1e-3) * size[0] && abs(f[1]) <= Scalar(1e-3) * size[1];
+  // newton_polish stops a seed that stops converging; see kNearRoot.
+  const Scalar near_root = Scalar(kNearRoot);
+  const bool near = abs(f[0]) <= near_root * size[0] && abs(f[1]) <= near_root * size[1];
   if (!converged() && near) newton_polish(fa, fb, kMorePolishSteps, u, v, f, size, g);
   if (!converged()) return;
+  accept_candidate(s, u, v, g, siblings);
+}
+
+template <typename Scalar>
+void Phases<Scalar>::accept_candidate(TupleState<Scalar>& s, Scalar u, Scalar v, const Scalar g[4],
+                                      std::vector<std::pair<Scalar, Scalar>>* siblings) const {
   ++s.result.stats.candidates;
   const double ud = double(u), vd = double(v);
   if (!std::isfinite(ud) || !std::isfinite(vd) || !inside_triangle(ud, vd, inside_tolerance_)) {

@@ -44,6 +44,11 @@ class Phases {
   void determinant(TupleState<Scalar>& s) const;
   void roots(TupleState<Scalar>& s) const;
   void validate(TupleState<Scalar>& s) const;
+  // The rest of add_candidate for a candidate already polished to convergence (the batched
+  // polish ends here): the physics check, the path list, and the grazing neighbours' seeds.
+  // g holds (da/du, da/dv, db/du, db/dv) at (u, v).
+  void accept_candidate(TupleState<Scalar>& s, Scalar u, Scalar v, const Scalar g[4],
+                        std::vector<std::pair<Scalar, Scalar>>* siblings) const;
   double inside_tolerance() const { return inside_tolerance_; }
   double law_tolerance() const { return law_tolerance_; }
   int newton_steps() const { return newton_steps_; }

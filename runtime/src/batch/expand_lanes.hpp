@@ -6,6 +6,7 @@
 
 #include <limits>
 
+#include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
 #include "registry.hpp"
 #include "specpoly/simd/lane_roots.hpp"
@@ -132,25 +133,27 @@ struct ExpandLanes {
 
 SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CHAIN)
 
-enum Stage { kCoefficients, kBezout, kDeterminant, kRoots };
+enum Stage { kCoefficients, kBezout, kDeterminant, kRoots, kCandidates };
 
 // One dispatch case per chain with unrolled kernels; the others never reach the batched stages.
-#define SPECPOLY_LANE_CASE(C)                        \
-  if (chain == index) {                              \
-    if constexpr (LaneChain_##C::kExpand) {          \
-      using E = ExpandLanes<B, LaneChain_##C>;       \
-      if constexpr (kStage == kCoefficients) {       \
-        E::coefficients(blk);                        \
-      } else if constexpr (kStage == kBezout) {      \
-        E::bezout(blk);                              \
-      } else if constexpr (kStage == kDeterminant) { \
-        E::determinant(blk);                         \
-      } else {                                       \
-        E::roots(blk);                               \
-      }                                              \
-    }                                                \
-    return;                                          \
-  }                                                  \
+#define SPECPOLY_LANE_CASE(C)                              \
+  if (chain == index) {                                    \
+    if constexpr (LaneChain_##C::kExpand) {                \
+      using E = ExpandLanes<B, LaneChain_##C>;             \
+      if constexpr (kStage == kCoefficients) {             \
+        E::coefficients(blk);                              \
+      } else if constexpr (kStage == kBezout) {            \
+        E::bezout(blk);                                    \
+      } else if constexpr (kStage == kDeterminant) {       \
+        E::determinant(blk);                               \
+      } else if constexpr (kStage == kRoots) {             \
+        E::roots(blk);                                     \
+      } else {                                             \
+        CandidateLanes<B, LaneChain_##C>::candidates(blk); \
+      }                                                    \
+    }                                                      \
+    return;                                                \
+  }                                                        \
   ++index;
 
 template <typename B, int kStage>
@@ -166,7 +169,8 @@ LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
           &run_stage<B, kCoefficients>,
           &run_stage<B, kBezout>,
           &run_stage<B, kDeterminant>,
-          &run_stage<B, kRoots>};
+          &run_stage<B, kRoots>,
+          &run_stage<B, kCandidates>};
 }
 
 }  // namespace specpoly::batch

@@ -17,16 +17,23 @@ inline constexpr int kMaxLanes = 16;  // AVX-512 floats
 // Per-lane outcome of the batched stages.
 enum LaneFlag : unsigned char {
   kLaneOk = 0,
-  kLaneDegenerate = 1,   // a or b vanished: no isolated solutions
-  kLaneReduced = 2,      // the numerical u-degree dropped: the lane goes the scalar way
-  kLaneDetZero = 4,      // det R(v) vanished for every v: a and b share a curve
-  kLaneRootsScalar = 8,  // det R(v) has roots the lanes cannot isolate: find_roots takes it
+  kLaneDegenerate = 1,       // a or b vanished: no isolated solutions
+  kLaneReduced = 2,          // the numerical u-degree dropped: the lane goes the scalar way
+  kLaneDetZero = 4,          // det R(v) vanished for every v: a and b share a curve
+  kLaneRootsScalar = 8,      // det R(v) has roots the lanes cannot isolate: find_roots takes it
+  kLaneValidateScalar = 16,  // a candidate needs the scalar validation's special cases
 };
+
+// The u-roots at each v-root give at most two candidates (a is quadratic in u where the
+// candidate stage runs).
+inline constexpr int kMaxCandidates = 2 * Capacity::kDetDegree;
 
 template <typename Scalar>
 struct LaneBlock {
-  int lanes = 1;     // SIMD width of the stages that fill this block
-  Scalar slack = 0;  // the inside-triangle slack: roots are sought on [-slack, 1 + slack]
+  int lanes = 1;         // SIMD width of the stages that fill this block
+  Scalar slack = 0;      // the inside-triangle slack: roots are sought on [-slack, 1 + slack]
+  int newton_steps = 2;  // polish steps per candidate (Options::newton_steps)
+  Scalar candidate_tolerance = 0;  // |a|, |b| over their term sizes for a converged candidate
   alignas(64) Scalar in[Capacity::kInputs * kMaxLanes];
   alignas(64) Scalar a[Capacity::kTerms * kMaxLanes];
   alignas(64) Scalar b[Capacity::kTerms * kMaxLanes];
@@ -36,6 +43,12 @@ struct LaneBlock {
   Scalar roots[kMaxLanes][Capacity::kDetDegree];  // per lane, ascending
   int root_count[kMaxLanes];
   unsigned char flags[kMaxLanes];
+  // Polished candidates, per lane in the scalar validation's order (by v-root, then by u-root):
+  // whether each converged, and if so (u, v) and (da/du, da/dv, db/du, db/dv) there.
+  Scalar cand_u[kMaxLanes][kMaxCandidates], cand_v[kMaxLanes][kMaxCandidates];
+  Scalar cand_g[kMaxLanes][kMaxCandidates][4];
+  bool cand_ok[kMaxLanes][kMaxCandidates];
+  int cand_count[kMaxLanes];
 };
 
 // The batched stages of one architecture, for chain `chain` (its index in
@@ -49,6 +62,7 @@ struct LaneStages {
   void (*bezout)(int chain, LaneBlock<Scalar>& block);
   void (*determinant)(int chain, LaneBlock<Scalar>& block);
   void (*roots)(int chain, LaneBlock<Scalar>& block);
+  void (*candidates)(int chain, LaneBlock<Scalar>& block);
 };
 
 }  // namespace specpoly::batch

@@ -1,0 +1,294 @@
+// The candidate stage of the expand solver in SIMD lanes: the u-roots of a(u, v) at each root v
+// of det R(v), and the Newton polish of each (u, v) on (a, b). These were half of a batched R or
+// T tuple when they ran per tuple (Phases::validate).
+//
+// Lanes here are candidates, not tuples: the (tuple, v-root) pairs of a lane group, and then
+// their (u, v) seeds, are packed densely into batches, so that a tuple with four roots does not
+// leave the other lanes idle. Each lane repeats the scalar path's operations in its order
+// (find_roots' closed-form quadratic, Bivariate::evaluate, newton_polish), so a candidate's bits
+// do not depend on its neighbours. What the scalar path treats specially is not repeated: a
+// tuple with a u-polynomial at rounding-noise size, a root at a tolerance boundary, a tangency,
+// is flagged kLaneValidateScalar, and Phases::validate takes the whole tuple.
+#pragma once
+
+#include <algorithm>
+#include <limits>
+
+#include "batch/lane_block.hpp"
+#include "specpoly/polish_rules.hpp"
+#include "specpoly/simd/lanes.hpp"
+
+namespace specpoly::batch {
+
+// Largest exponent of u (column 0) or v (column 1) in an exponent table.
+template <int kTerms>
+constexpr int max_exponent(const int (&e)[kTerms][2], int column) {
+  int m = 0;
+  for (int t = 0; t < kTerms; ++t) m = e[t][column] > m ? e[t][column] : m;
+  return m;
+}
+
+template <typename B, typename K>
+struct CandidateLanes {
+  using L = simd::Lanes<B>;
+  using S = typename L::Scalar;
+  using M = typename L::Mask;
+  static constexpr int kW = L::kSize;
+  static constexpr int kDuA = max_exponent<K::kTermsA>(K::kExpA, 0);
+  static constexpr int kDvA = max_exponent<K::kTermsA>(K::kExpA, 1);
+  static constexpr int kDuB = max_exponent<K::kTermsB>(K::kExpB, 0);
+  static constexpr int kDvB = max_exponent<K::kTermsB>(K::kExpB, 1);
+  // The scalar path takes u from a when its u-degree is the lower one; quadratic is closed form.
+  static constexpr bool kQuadraticA = kDuA == 2 && kDuA <= kDuB;
+  static constexpr int kMaxSlots = kW * K::kDetDegree;
+
+  // Bivariate::evaluate's arithmetic, in its order: f, df/du, df/dv and sum |c u^i v^j|.
+  template <int kTerms, int kDu, int kDv>
+  static void evaluate(const B* c, const int (&e)[kTerms][2], B u, B v, B& f, B& fu, B& fv,
+                       B& size) {
+    B pv[kDv + 1], dpv[kDv + 1], row[kDu + 1], row_v[kDu + 1], row_abs[kDu + 1];
+    for (int i = 0; i <= kDu; ++i) row[i] = row_v[i] = row_abs[i] = B(S(0));
+    pv[0] = B(S(1));
+    dpv[0] = B(S(0));
+    for (int j = 1; j <= kDv; ++j) {
+      dpv[j] = B(S(j)) * pv[j - 1];
+      pv[j] = pv[j - 1] * v;
+    }
+    for (int k = 0; k < kTerms; ++k) {
+      const int i = e[k][0], j = e[k][1];
+      row[i] = row[i] + c[k] * pv[j];
+      row_v[i] = row_v[i] + c[k] * dpv[j];
+      row_abs[i] = row_abs[i] + L::abs(c[k] * pv[j]);
+    }
+    const B au = L::abs(u);
+    f = row[kDu];
+    fv = row_v[kDu];
+    size = row_abs[kDu];
+    fu = B(S(0));
+    for (int i = kDu - 1; i >= 0; --i) {
+      fu = fu * u + f;
+      f = f * u + row[i];
+      fv = fv * u + row_v[i];
+      size = size * au + row_abs[i];
+    }
+  }
+
+  // Values k of the tuples in lanes `lane[0..kW)` of an SoA array with `lanes` tuples per row.
+  static B gather(const S* soa, int k, int lanes, const int* lane) {
+    alignas(64) S tmp[kW];
+    for (int i = 0; i < kW; ++i) tmp[i] = soa[k * lanes + lane[i]];
+    return L::load(tmp);
+  }
+
+  static B load(const S* p) { return L::load(p); }
+
+  static void candidates(LaneBlock<S>& blk) {
+    for (int l = 0; l < blk.lanes; ++l) blk.cand_count[l] = 0;
+    if constexpr (!kQuadraticA) {
+      for (int l = 0; l < blk.lanes; ++l) blk.flags[l] |= kLaneValidateScalar;
+    } else {
+      // (tuple lane, v) for every root of every lane that validation would see, in its order.
+      alignas(64) S slot_v[kMaxSlots + kW];
+      int slot_lane[kMaxSlots + kW];
+      int slots = 0;
+      for (int l = 0; l < blk.lanes; ++l) {
+        if (blk.flags[l] & (kLaneReduced | kLaneDegenerate)) continue;
+        for (int r = 0; r < blk.root_count[l]; ++r) {
+          slot_lane[slots] = l;
+          slot_v[slots++] = blk.roots[l][r];
+        }
+      }
+      Seeds seeds;
+      for (int base = 0; base < slots; base += kW) {
+        // Lanes past the last slot repeat it: valid data whose answers are dropped.
+        for (int i = slots; i < base + kW; ++i) {
+          slot_lane[i] = slot_lane[slots - 1];
+          slot_v[i] = slot_v[slots - 1];
+        }
+        alignas(64) S r0[kW], r1[kW];
+        alignas(64) bool has0[kW], has1[kW], special[kW];
+        u_roots(blk, slot_lane + base, load(slot_v + base), r0, r1, has0, has1, special);
+        for (int i = 0; i < kW && base + i < slots; ++i) {
+          const int l = slot_lane[base + i];
+          if (special[i]) {
+            blk.flags[l] |= kLaneValidateScalar;
+            continue;
+          }
+          for (int k = 0; k < 2; ++k)
+            if (k == 0 ? has0[i] : has1[i])
+              seeds.add(l, blk.cand_count[l]++, k == 0 ? r0[i] : r1[i], slot_v[base + i]);
+        }
+      }
+      // add_candidate's two polishes: the default steps, then more for a candidate left near a
+      // root but unconverged (a near-double root, where Newton only halves the error per step).
+      Seeds retry;
+      polish_all(blk, seeds, blk.newton_steps, &retry);
+      polish_all(blk, retry, kMorePolishSteps, nullptr);
+    }
+  }
+
+  // Seeds of the polish: tuple lane, position in its candidate list, and (u, v).
+  struct Seeds {
+    int count = 0;
+    int lane[2 * kMaxSlots + kW], slot[2 * kMaxSlots + kW];
+    alignas(64) S u[2 * kMaxSlots + kW], v[2 * kMaxSlots + kW];
+    void add(int l, int position, S su, S sv) {
+      lane[count] = l;
+      slot[count] = position;
+      u[count] = su;
+      v[count++] = sv;
+    }
+  };
+
+  static void polish_all(LaneBlock<S>& blk, Seeds& seeds, int steps, Seeds* retry) {
+    const int n = seeds.count;
+    for (int base = 0; base < n; base += kW) {
+      for (int i = n; i < base + kW; ++i) {
+        seeds.lane[i] = seeds.lane[n - 1];
+        seeds.slot[i] = seeds.slot[n - 1];
+        seeds.u[i] = seeds.u[n - 1];
+        seeds.v[i] = seeds.v[n - 1];
+      }
+      polish(blk, seeds.lane + base, seeds.slot + base, load(seeds.u + base), load(seeds.v + base),
+             std::min(kW, n - base), steps, retry);
+    }
+  }
+
+  // find_roots(a(., v), 2, -slack, 1 - v + slack) where its outcome is clear-cut; `special`
+  // where the scalar path may differ (its root-at-boundary, tangency and degree-drop rules).
+  static void u_roots(const LaneBlock<S>& blk, const int* lane, B v, S* r0_out, S* r1_out,
+                      bool* has0_out, bool* has1_out, bool* special_out) {
+    constexpr S eps = std::numeric_limits<S>::epsilon();
+    const B zero(S(0)), one(S(1)), two(S(2)), half(S(0.5));
+    B c[3] = {zero, zero, zero};
+    {
+      B pv[kDvA + 1];
+      pv[0] = one;
+      for (int j = 1; j <= kDvA; ++j) pv[j] = pv[j - 1] * v;
+      for (int k = 0; k < K::kTermsA; ++k)
+        c[K::kExpA[k][0]] =
+            c[K::kExpA[k][0]] + gather(blk.a, k, blk.lanes, lane) * pv[K::kExpA[k][1]];
+    }
+    const B noise(S(64) * eps);
+    B cmax = L::max(L::max(L::abs(c[0]), L::abs(c[1])), L::abs(c[2]));
+    const M finite = cmax <= B(std::numeric_limits<S>::max());
+    M special = !finite || !(cmax > noise) || L::abs(c[2]) < B(S(8) * eps) * cmax;
+    const B inv = one / L::select(special, one, cmax);
+    B p[3];
+    for (int i = 0; i < 3; ++i) p[i] = c[i] * inv;
+    const B slack(blk.slack);
+    const B lo = -slack, hi = one - v + slack;
+    const M ordered = lo <= hi;
+    const B rmax = L::max(one, L::max(L::abs(lo), L::abs(hi)));
+    const B xtol = B(S(4) * eps) * rmax;
+    const B bound = B(S(3)) * (rmax * rmax);
+    const B zero_bound = B(S(12) * eps) * bound;
+    auto eval = [&](B x) { return (p[2] * x + p[1]) * x + p[0]; };
+    auto eval_abs = [&](B ax) { return (L::abs(p[2]) * ax + L::abs(p[1])) * ax + L::abs(p[0]); };
+    auto opposite = [&](B a, B b) { return (a < zero && b > zero) || (a > zero && b < zero); };
+    const B flo = eval(lo), fhi = eval(hi);
+    // end_value: an end value this small may be the caller's exact zero.
+    special = special || L::abs(flo) <= zero_bound || L::abs(fhi) <= zero_bound;
+    const B xv = -p[1] / (two * p[2]);
+    const B disc = p[1] * p[1] - B(S(4)) * p[2] * p[0];
+    const B sd = L::sqrt(L::select(disc > zero, disc, zero));
+    const B t = B(S(-0.5)) * L::select(p[1] < zero, p[1] - sd, p[1] + sd);
+    const M t_zero = t == zero;
+    const B t_safe = L::select(t_zero, one, t);
+    B r0 = L::select(t_zero, xv, t / p[2]);
+    B r1 = L::select(t_zero, xv, p[0] / t_safe);
+    const B lower = L::min(r0, r1);
+    r1 = L::max(r0, r1);
+    r0 = lower;
+    const M inside = xv > lo && xv < hi;
+    const B fv = eval(xv);
+    const B touch(S(64) * eps);
+    const B big = eval_abs(L::max(L::abs(lo), L::abs(hi)));
+    const M in_band =
+        fv == zero || (L::abs(fv) <= touch * big && L::abs(fv) <= touch * eval_abs(L::abs(xv)));
+    special = special || (inside && in_band);
+    const M left = inside && opposite(flo, fv);
+    const M right = inside && opposite(fv, fhi);
+    const M mono = !inside && opposite(flo, fhi);
+    const B rl = L::min(L::max(r0, lo), xv), rr = L::min(L::max(r1, xv), hi);
+    const B rm = L::min(L::max(L::select(xv <= lo, r1, r0), lo), hi);
+    // RootSink would merge two roots closer than xtol.
+    special = special || (left && right && rr - rl < xtol);
+    const M has0 = ordered && (left || mono);
+    const M has1 = ordered && right && left;
+    const B first = L::select(left, rl, rm);
+    const B second = rr;
+    // Only a right root (no left one) goes first.
+    const M only_right = ordered && right && !left;
+    L::store(L::select(only_right, rr, first), r0_out);
+    L::store(second, r1_out);
+    L::store_mask(has0 || only_right, has0_out);
+    L::store_mask(has1, has1_out);
+    L::store_mask(special && ordered, special_out);
+    (void)half;
+  }
+
+  // newton_polish(a, b, steps, u, v) and add_candidate's convergence tests: each candidate's
+  // outcome goes to its slot; one near a root but unconverged goes to retry (when given).
+  static void polish(LaneBlock<S>& blk, const int* lane, const int* slot, B u, B v, int count,
+                     int steps, Seeds* retry) {
+    constexpr S eps = std::numeric_limits<S>::epsilon();
+    const B zero(S(0));
+    B ca[K::kTermsA], cb[K::kTermsB];
+    for (int k = 0; k < K::kTermsA; ++k) ca[k] = gather(blk.a, k, blk.lanes, lane);
+    for (int k = 0; k < K::kTermsB; ++k) cb[k] = gather(blk.b, k, blk.lanes, lane);
+    B f0, f1, au, av, bu, bv, s0, s1;
+    evaluate<K::kTermsA, kDuA, kDvA>(ca, K::kExpA, u, v, f0, au, av, s0);
+    evaluate<K::kTermsB, kDuB, kDvB>(cb, K::kExpB, u, v, f1, bu, bv, s1);
+    const B rounding(S(16) * eps);
+    B last(std::numeric_limits<S>::infinity());
+    M stopped = L::none();
+    for (int step = 0; step < steps; ++step) {
+      M stop = L::abs(f0) <= rounding * s0 && L::abs(f1) <= rounding * s1;
+      const B residual = L::abs(f0) / s0 + L::abs(f1) / s1;
+      if (step >= 2) stop = stop || !(residual < B(S(0.75)) * last);
+      last = L::select(stopped || stop, last, residual);
+      const B j = au * bv - av * bu;
+      stop = stop || !(L::abs(j) > zero);
+      const B du = (f0 * bv - f1 * av) / j, dv = (f1 * au - f0 * bu) / j;
+      stop = stop || !(L::abs(du) < B(S(0.25))) || !(L::abs(dv) < B(S(0.25)));
+      stopped = stopped || stop;
+      if (L::all(stopped)) break;
+      u = L::select(stopped, u, u - du);
+      v = L::select(stopped, v, v - dv);
+      B nf0, nf1, nau, nav, nbu, nbv, ns0, ns1;
+      evaluate<K::kTermsA, kDuA, kDvA>(ca, K::kExpA, u, v, nf0, nau, nav, ns0);
+      evaluate<K::kTermsB, kDuB, kDvB>(cb, K::kExpB, u, v, nf1, nbu, nbv, ns1);
+      f0 = L::select(stopped, f0, nf0), f1 = L::select(stopped, f1, nf1);
+      au = L::select(stopped, au, nau), av = L::select(stopped, av, nav);
+      bu = L::select(stopped, bu, nbu), bv = L::select(stopped, bv, nbv);
+      s0 = L::select(stopped, s0, ns0), s1 = L::select(stopped, s1, ns1);
+    }
+    const B tolerance(blk.candidate_tolerance), noise(S(64) * eps);
+    const M converged =
+        L::abs(f0) <= tolerance * (s0 + noise) && L::abs(f1) <= tolerance * (s1 + noise);
+    // add_candidate polishes these further: the scalar validation's case.
+    const M near = L::abs(f0) <= B(S(kNearRoot)) * s0 && L::abs(f1) <= B(S(kNearRoot)) * s1;
+    alignas(64) S us[kW], vs[kW], g[4][kW];
+    alignas(64) bool conv[kW], more[kW];
+    L::store(u, us);
+    L::store(v, vs);
+    L::store(au, g[0]);
+    L::store(av, g[1]);
+    L::store(bu, g[2]);
+    L::store(bv, g[3]);
+    L::store_mask(converged, conv);
+    L::store_mask(!converged && near, more);
+    for (int i = 0; i < count; ++i) {
+      const int l = lane[i], n = slot[i];
+      blk.cand_ok[l][n] = conv[i];
+      if (more[i] && retry) retry->add(l, n, us[i], vs[i]);
+      if (!conv[i]) continue;
+      blk.cand_u[l][n] = us[i];
+      blk.cand_v[l][n] = vs[i];
+      for (int k = 0; k < 4; ++k) blk.cand_g[l][n][k] = g[k][i];
+    }
+  }
+};
+
+}  // namespace specpoly::batch
