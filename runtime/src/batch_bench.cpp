@@ -1,4 +1,5 @@
-// Timing of the batch API: wall time of whole solve_batch calls, and its stage clocks.
+// Timing of the batch API: wall time of whole solve_batch_paths calls (the flat answers, as a
+// renderer would take them), and its stage clocks.
 #include <algorithm>
 #include <chrono>
 
@@ -17,11 +18,10 @@ BenchResult bench_batch(const std::vector<Query>& queries, Precision precision,
   for (int r = 0; r <= repeats; ++r) {  // repeat 0 warms caches and threads, and is not counted
     BatchTimes times;
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<Result> results = solve_batch(queries, precision, options, batch, &times);
+    BatchPaths results = solve_batch_paths(queries, precision, options, batch, &times);
     const auto t1 = std::chrono::steady_clock::now();
-    long paths = 0;
-    for (const Result& res : results) paths += long(res.paths.size());
-    results.clear();  // freed outside the timed call
+    const long paths = long(results.residuals.size());
+    results = BatchPaths{};  // freed outside the timed call
     if (r == 0) continue;
     totals.push_back(std::chrono::duration<double>(t1 - t0).count() * per);
     const double seconds[6] = {times.pack,        times.coefficients, times.bezout,

@@ -53,6 +53,7 @@ struct Work {
   std::vector<std::unique_ptr<LaneBlock<Scalar>>> groups;
   TupleState<Scalar> states[kChunk];
   std::optional<Phases<Scalar>> phases[kChunk];
+  std::vector<std::pair<Scalar, Scalar>> siblings;  // finish()'s seeds near grazing paths
   BatchTimes times;
 };
 
@@ -70,7 +71,7 @@ class ChunkSolver {
               const Options& options)
       : stages_(stages), chain_(chain), kernels_(kernels), options_(options) {}
 
-  void solve(const Query* queries, int count, Result* out, Work<Scalar>& w, bool timed) const {
+  void solve(const Query* queries, int count, BatchPaths& out, Work<Scalar>& w, bool timed) const {
     const int lanes = stages_.lanes;
     const int groups = (count + lanes - 1) / lanes;
     auto t = Clock::now();
@@ -84,7 +85,7 @@ class ChunkSolver {
       w.phases[i].emplace(queries[i], options_, kernels_);
       w.phases[i]->pack(w.states[i]);
     }
-    for (int g = 0; g < groups; ++g) transpose_in(w, g, count);
+    for (int g = 0; g < groups; ++g) transpose_in(queries, w, g, count);
     lap(w.times.pack);
     for (int g = 0; g < groups; ++g) stages_.coefficients(chain_, *w.groups[g]);
     lap(w.times.coefficients);
@@ -112,8 +113,14 @@ class ChunkSolver {
     lap(w.times.roots);
     for (int g = 0; g < groups; ++g) stages_.candidates(chain_, *w.groups[g]);
     for (int i = 0; i < count; ++i) {
-      finish(*w.phases[i], w.states[i], *w.groups[i / lanes], i % lanes);
-      out[i] = std::move(w.states[i].result);
+      TupleState<Scalar>& s = w.states[i];
+      finish(*w.phases[i], s, *w.groups[i / lanes], i % lanes, w.siblings);
+      for (const FoundVertex& p : s.found) {
+        out.vertices.push_back(p.vertex);
+        out.residuals.push_back(p.residual);
+      }
+      out.offsets.push_back(static_cast<int>(out.residuals.size()));
+      out.stats.push_back(s.result.stats);
     }
     lap(w.times.validation);
   }
@@ -121,25 +128,39 @@ class ChunkSolver {
  private:
   // Lane i of group g takes tuple g * lanes + i; lanes past the last tuple repeat it, so that
   // they compute on valid data (their answers are dropped).
-  void transpose_in(Work<Scalar>& w, int g, int count) const {
+  void transpose_in(const Query* queries, Work<Scalar>& w, int g, int count) const {
     const int lanes = stages_.lanes;
     LaneBlock<Scalar>& blk = *w.groups[g];
     blk.lanes = lanes;
     blk.slack = Scalar(w.phases[0]->inside_tolerance());
     blk.newton_steps = w.phases[0]->newton_steps();
     blk.candidate_tolerance = Scalar(candidate_tolerance<Scalar>());
+    blk.inside_tolerance = w.phases[0]->inside_tolerance();
+    blk.law_tolerance = w.phases[0]->law_tolerance();
     const int n = w.states[0].kernels->input_count;
     for (int i = 0; i < lanes; ++i) {
       const int tuple = std::min(g * lanes + i, count - 1);
       const Scalar* in = w.states[tuple].in;
       for (int k = 0; k < n; ++k) blk.in[k * lanes + i] = in[k];
+      const Query& q = queries[tuple];
+      const Triangle& t = q.triangles[0];
+      double* geo = blk.geometry + i;
+      int k = 0;
+      auto put = [&](const Vec3<double>& p) {
+        for (int c = 0; c < 3; ++c) geo[(k++) * lanes] = p[c];
+      };
+      put(q.start);
+      put(q.end);
+      for (const auto& p : t.p) put(p);
+      for (const auto& nv : t.n) put(nv);
+      geo[(k++) * lanes] = q.eta[0];
     }
   }
 
   // The rest of a lane's solve on the scalar state: a lane whose u-degree dropped goes the
   // scalar way from its coefficients; the others take the batched determinant and roots.
   void finish(const Phases<Scalar>& ph, TupleState<Scalar>& s, const LaneBlock<Scalar>& blk,
-              int lane) const {
+              int lane, std::vector<std::pair<Scalar, Scalar>>& siblings) const {
     const int lanes = blk.lanes;
     const unsigned char flags = blk.flags[lane];
     if (flags & batch::kLaneReduced) {
@@ -152,41 +173,48 @@ class ChunkSolver {
     }
     const ChainKernels<Scalar>& k = *s.kernels;
     SolveStats& stats = s.result.stats;
-    for (int t = 0; t < k.terms_a; ++t) s.a[t] = blk.a[t * lanes + lane];
-    for (int t = 0; t < k.terms_b; ++t) s.b[t] = blk.b[t * lanes + lane];
-    s.v_count = 0;
+    s.found.clear();
     if (flags & batch::kLaneDegenerate) {
       stats.degenerate = true;
-      s.det_degree = -1;
       return;
     }
     stats.bezout_size = k.size;
-    s.full_degree = true;
-    s.det_degree = k.det_degree;
-    for (int i = 0; i <= k.det_degree; ++i) s.det[i] = blk.det[i * lanes + lane];
     stats.degenerate = (flags & batch::kLaneDetZero) != 0;
-    s.v_count = blk.root_count[lane];
-    for (int r = 0; r < s.v_count; ++r) s.v_roots[r] = blk.roots[lane][r];
-    stats.v_roots = s.v_count;
-    int degree = s.det_degree;
-    while (degree > 0 && s.det[degree] == Scalar(0)) --degree;
+    stats.v_roots = blk.root_count[lane];
+    int degree = k.det_degree;
+    while (degree > 0 && blk.det[degree * lanes + lane] == Scalar(0)) --degree;
     stats.det_degree = degree;
-    if (flags & batch::kLaneValidateScalar) {
+    // The scalar validation's inputs, for the tuples that need it.
+    auto scalar_validation = [&] {
+      for (int t = 0; t < k.terms_a; ++t) s.a[t] = blk.a[t * lanes + lane];
+      for (int t = 0; t < k.terms_b; ++t) s.b[t] = blk.b[t * lanes + lane];
+      s.full_degree = true;
+      s.det_degree = k.det_degree;
+      for (int i = 0; i <= k.det_degree; ++i) s.det[i] = blk.det[i * lanes + lane];
+      s.v_count = blk.root_count[lane];
+      for (int r = 0; r < s.v_count; ++r) s.v_roots[r] = blk.roots[lane][r];
+      stats.candidates = stats.rejected = 0;
       ph.validate(s);
+    };
+    if (flags & batch::kLaneValidateScalar) {
+      scalar_validation();
       return;
     }
     // The lanes polished the candidates; a path whose curves graze seeds its neighbour, which
     // only the scalar validation searches: then it redoes the tuple.
-    thread_local std::vector<std::pair<Scalar, Scalar>> siblings;
     siblings.clear();
-    for (int c = 0; c < blk.cand_count[lane]; ++c)
-      if (blk.cand_ok[lane][c])
-        ph.accept_candidate(s, blk.cand_u[lane][c], blk.cand_v[lane][c], blk.cand_g[lane][c],
-                            &siblings);
-    if (siblings.empty()) return;
-    s.result.paths.clear();
-    stats.candidates = stats.rejected = 0;
-    ph.validate(s);
+    for (int c = 0; c < blk.cand_count[lane]; ++c) {
+      if (!blk.cand_ok[lane][c]) continue;
+      ++stats.candidates;
+      if (!blk.cand_valid[lane][c]) {
+        ++stats.rejected;
+        continue;
+      }
+      const double* x = blk.cand_x[lane][c];
+      ph.record_path(s, blk.cand_u[lane][c], blk.cand_v[lane][c], Vec3<double>{x[0], x[1], x[2]},
+                     blk.cand_residual[lane][c], blk.cand_g[lane][c], &siblings);
+    }
+    if (!siblings.empty()) scalar_validation();
   }
 
   const LaneStages<Scalar>& stages_;
@@ -204,58 +232,118 @@ void add_times(BatchTimes& into, const BatchTimes& t) {
   into.validation += t.validation;
 }
 
-// Runs body(begin, end) over [0, n) in tasks of `grain` on `threads` threads (0: all cores).
+int concurrency(int threads) {
+  return threads > 0 ? threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// Tuples per task: `grain`, or fewer where a batch is smaller than a task per thread, which is
+// then split evenly instead (60 RRR tuples would otherwise be one task of 256).
+size_t task_grain(size_t n, int grain, int threads) {
+  const size_t c = size_t(concurrency(threads));
+  return std::max<size_t>(1, std::min(size_t(std::max(1, grain)), (n + c - 1) / c));
+}
+
+// Runs body(task, begin, end) for the tasks of `grain` tuples that tile [0, n), on `threads`
+// threads (0: all cores).
 template <typename Body>
-void parallel_ranges(size_t n, int grain, int threads, const Body& body) {
-  const int concurrency =
-      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (concurrency == 1 || n <= 1) {
-    body(size_t(0), n);
+void parallel_tasks(size_t n, size_t grain, int threads, const Body& body) {
+  const size_t tasks = (n + grain - 1) / grain;
+  auto run = [&](size_t t) { body(t, t * grain, std::min(n, (t + 1) * grain)); };
+  if (concurrency(threads) == 1 || tasks <= 1) {
+    for (size_t t = 0; t < tasks; ++t) run(t);
     return;
   }
-  // A batch smaller than a task per thread is split evenly instead (60 RRR tuples would
-  // otherwise be one task of 256).
-  grain = std::max(1, std::min(grain, int((n + size_t(concurrency) - 1) / size_t(concurrency))));
-  tbb::task_arena arena(concurrency);
+  tbb::task_arena arena(concurrency(threads));
   arena.execute([&] {
     tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, n, size_t(std::max(1, grain))),
-        [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); },
+        tbb::blocked_range<size_t>(0, tasks, 1),
+        [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t t = r.begin(); t < r.end(); ++t) run(t);
+        },
         tbb::simple_partitioner());
   });
 }
 
+void append_result(BatchPaths& out, const Result& r) {
+  for (const Path& p : r.paths) {
+    out.vertices.insert(out.vertices.end(), p.vertices.begin(), p.vertices.end());
+    out.residuals.push_back(p.residual);
+  }
+  out.offsets.push_back(static_cast<int>(out.residuals.size()));
+  out.stats.push_back(r.stats);
+}
+
+// The tasks' pieces, in order, as one batch.
+BatchPaths join(std::vector<BatchPaths>& pieces, int length) {
+  BatchPaths all;
+  all.length = length;
+  size_t tuples = 0, paths = 0;
+  for (const BatchPaths& p : pieces) tuples += p.stats.size(), paths += p.residuals.size();
+  all.offsets.reserve(tuples + 1);
+  all.stats.reserve(tuples);
+  all.residuals.reserve(paths);
+  all.vertices.reserve(paths * size_t(length));
+  all.offsets.push_back(0);
+  for (BatchPaths& p : pieces) {
+    const int base = static_cast<int>(all.residuals.size());
+    for (size_t i = 1; i < p.offsets.size(); ++i) all.offsets.push_back(base + p.offsets[i]);
+    all.stats.insert(all.stats.end(), p.stats.begin(), p.stats.end());
+    all.residuals.insert(all.residuals.end(), p.residuals.begin(), p.residuals.end());
+    all.vertices.insert(all.vertices.end(), p.vertices.begin(), p.vertices.end());
+    p = BatchPaths{};
+  }
+  return all;
+}
+
 template <typename Scalar>
-std::vector<Result> solve_typed(const std::vector<Query>& queries, const Options& options,
-                                const BatchOptions& batch, BatchTimes* times) {
-  std::vector<Result> results(queries.size());
-  if (queries.empty()) return results;
+BatchPaths solve_typed(const std::vector<Query>& queries, const Options& options,
+                       const BatchOptions& batch, BatchTimes* times) {
+  if (queries.empty()) {
+    BatchPaths none;
+    none.offsets.push_back(0);
+    return none;
+  }
   const std::string& chain = queries[0].chain;
   for (const Query& q : queries)
     if (q.chain != chain) throw QueryError("chain: a batch holds one chain type");
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(chain);
+  const int length = static_cast<int>(chain.size());
   // arch "none": the scalar solver tuple by tuple (over threads), the baseline of the lanes.
   const bool expand = kernels && kernels->determinant && batch.arch != "none" &&
                       (options.solver == Solver::kAuto || options.solver == Solver::kExpand);
-  const int grain = std::max(1, batch.batch);
+  const size_t grain = task_grain(queries.size(), batch.batch, batch.threads);
+  // One piece per task, each sized for its tuples, joined in order at the end.
+  std::vector<BatchPaths> pieces((queries.size() + grain - 1) / grain);
+  auto piece = [&](size_t task, size_t begin, size_t end) -> BatchPaths& {
+    BatchPaths& p = pieces[task];
+    p.offsets.reserve(end - begin + 1);
+    p.stats.reserve(end - begin);
+    p.offsets.push_back(0);
+    return p;
+  };
   if (!expand) {
     // Tuple by tuple (bisection, QZ, or a chain without unrolled kernels), still over threads.
-    parallel_ranges(queries.size(), grain, batch.threads, [&](size_t begin, size_t end) {
-      for (size_t i = begin; i < end; ++i) results[i] = solve<Scalar>(queries[i], options);
-    });
-    return results;
+    parallel_tasks(queries.size(), grain, batch.threads,
+                   [&](size_t task, size_t begin, size_t end) {
+                     BatchPaths& out = piece(task, begin, end);
+                     for (size_t i = begin; i < end; ++i)
+                       append_result(out, solve<Scalar>(queries[i], options));
+                   });
+    return join(pieces, length);
   }
   Phases<Scalar> check(queries[0], options);  // the query errors of solve(), before any thread
   (void)check;
   const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
   const ChunkSolver<Scalar> solver(stages, chain_index(chain), kernels, options);
   tbb::combinable<BatchTimes> spent;
-  parallel_ranges(queries.size(), grain, batch.threads, [&](size_t begin, size_t end) {
+  parallel_tasks(queries.size(), grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
+    BatchPaths& out = piece(task, begin, end);
     Work<Scalar>& w = thread_work<Scalar>(stages.lanes);
     w.times = BatchTimes{};
     for (size_t i = begin; i < end; i += kChunk) {
       const int count = static_cast<int>(std::min(end - i, size_t(kChunk)));
-      solver.solve(queries.data() + i, count, results.data() + i, w, times != nullptr);
+      solver.solve(queries.data() + i, count, out, w, times != nullptr);
     }
     add_times(spent.local(), w.times);
   });
@@ -263,16 +351,35 @@ std::vector<Result> solve_typed(const std::vector<Query>& queries, const Options
     *times = BatchTimes{};
     spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
   }
-  return results;
+  return join(pieces, length);
 }
 
 }  // namespace
 
+Result BatchPaths::result(size_t tuple) const {
+  Result r;
+  r.stats = stats[tuple];
+  for (int p = offsets[tuple]; p < offsets[tuple + 1]; ++p) {
+    const auto first = vertices.begin() + std::ptrdiff_t(p) * length;
+    r.paths.push_back(Path{std::vector<PathVertex>(first, first + length), residuals[size_t(p)]});
+  }
+  return r;
+}
+
+BatchPaths solve_batch_paths(const std::vector<Query>& queries, Precision precision,
+                             const Options& options, const BatchOptions& batch, BatchTimes* times) {
+  return precision == Precision::kFloat ? solve_typed<float>(queries, options, batch, times)
+                                        : solve_typed<double>(queries, options, batch, times);
+}
+
 std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision precision,
                                 const Options& options, const BatchOptions& batch,
                                 BatchTimes* times) {
-  return precision == Precision::kFloat ? solve_typed<float>(queries, options, batch, times)
-                                        : solve_typed<double>(queries, options, batch, times);
+  const BatchPaths flat = solve_batch_paths(queries, precision, options, batch, times);
+  std::vector<Result> results;
+  results.reserve(flat.size());
+  for (size_t i = 0; i < flat.size(); ++i) results.push_back(flat.result(i));
+  return results;
 }
 
 std::string batch_arch(const std::string& arch) {

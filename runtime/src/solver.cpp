@@ -47,11 +47,13 @@ Scalar max_abs(const Scalar* c, int n) {
 }
 
 // Whether a triangle's vertex normals point the same way to rounding (flat shading).
+// Squared lengths: this runs for every tuple, and the test needs no square root.
 bool parallel_normals(const Triangle& t) {
   for (int i = 0; i < 3; ++i) {
     const Vec3<double>& a = t.n[size_t(i)];
     const Vec3<double>& b = t.n[size_t((i + 1) % 3)];
-    if (!(dot(a, b) > 0) || length(cross(a, b)) > 1e-12 * length(a) * length(b)) return false;
+    const Vec3<double> c = cross(a, b);
+    if (!(dot(a, b) > 0) || dot(c, c) > 1e-24 * dot(a, a) * dot(b, b)) return false;
   }
   return true;
 }
@@ -100,11 +102,15 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
   s.kernels = kernels_;
   if (s.scratch.size() < size_t(kernels_->scratch) + 1) s.scratch.resize(kernels_->scratch + 1);
   s.result.paths.clear();
+  s.found.clear();
   s.result.stats = SolveStats{};
   s.center = (t0.p[0] + t0.p[1] + t0.p[2]) * (1.0 / 3.0);
-  double extent = 0;
+  // Largest squared distances, then one square root (which is monotonic and correctly rounded:
+  // the same value as the largest root).
+  double extent2 = 0;
   for (const Triangle& t : query_.triangles)
-    for (const auto& p : t.p) extent = std::max(extent, length(p - s.center));
+    for (const auto& p : t.p) extent2 = std::max(extent2, dot(p - s.center, p - s.center));
+  const double extent = std::sqrt(extent2);
   s.scale = extent > 0 ? extent : 1.0;
   const double inv = 1.0 / s.scale;
   int k = 0;
@@ -119,8 +125,9 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
   for (int i = 0; i < kernels_->length; ++i) {
     const Triangle& t = query_.triangles[i];
     for (const auto& p : t.p) put((p - s.center) * inv);
-    double nmax = 0;
-    for (const auto& n : t.n) nmax = std::max(nmax, length(n));
+    double longest2 = 0;
+    for (const auto& n : t.n) longest2 = std::max(longest2, dot(n, n));
+    const double nmax = std::sqrt(longest2);
     // Parallel vertex normals of different lengths interpolate to one direction scaled by a
     // linear factor that then divides both constraints, and det R(v) vanishes for every v (the
     // stability suite's flat class lost half its paths). The shading direction is the same with
@@ -300,7 +307,14 @@ void Phases<Scalar>::accept_candidate(TupleState<Scalar>& s, Scalar u, Scalar v,
     ++s.result.stats.rejected;
     return;
   }
-  add_path(s.result.paths, Path{{{x, ud, vd}}, verdict.residual}, same_path_distance<Scalar>());
+  record_path(s, u, v, x, verdict.residual, g, siblings);
+}
+
+template <typename Scalar>
+void Phases<Scalar>::record_path(TupleState<Scalar>& s, Scalar u, Scalar v, const Vec3<double>& x,
+                                 double residual, const Scalar g[4],
+                                 std::vector<std::pair<Scalar, Scalar>>* siblings) const {
+  add_path(s.found, FoundVertex{{x, double(u), double(v)}, residual}, same_path_distance<Scalar>());
   // Two paths about to merge (near a caustic) give det R(v) a close pair of roots that rounding
   // can take off the real axis, one or both: the neighbour is sought along the tangent of a = 0.
   Scalar tu, tv;
@@ -319,6 +333,7 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
   thread_local std::vector<std::pair<Scalar, Scalar>> siblings;
   siblings.clear();
+  s.found.clear();
   for (int r = 0; r < s.v_count; ++r) {
     const Scalar v = s.v_roots[r];
     // u comes from the polynomial of lower u-degree; the other one must (nearly) vanish there.
@@ -342,6 +357,8 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
     for (int i = 0; i < n; ++i) add_candidate(s, fa, fb, us[i], v, &siblings);
   }
   for (const auto& [u, v] : siblings) add_candidate(s, fa, fb, u, v, nullptr);
+  s.result.paths.clear();
+  for (const FoundVertex& p : s.found) s.result.paths.push_back(Path{{p.vertex}, p.residual});
 }
 
 template <typename Scalar>

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "specpoly/vertex_law.hpp"
+
 namespace specpoly {
 
 Vec3<double> surface_point(const Triangle& t, double u, double v) {
@@ -37,43 +39,12 @@ bool specular_direction(char letter, const Vec3<double>& d_in, Vec3<double> n, d
   return true;
 }
 
-void add_path(std::vector<Path>& paths, Path path, double same) {
-  for (Path& p : paths) {
-    if (std::abs(p.vertices[0].u - path.vertices[0].u) < same &&
-        std::abs(p.vertices[0].v - path.vertices[0].v) < same) {
-      if (path.residual < p.residual) p = std::move(path);
-      return;
-    }
-  }
-  paths.push_back(std::move(path));
-}
-
 Verdict check_vertex(char letter, const Vec3<double>& from, const Vec3<double>& x,
                      const Vec3<double>& to, const Triangle& t, double u, double v, double eta,
                      double law_tolerance) {
-  Verdict verdict;
-  const Vec3<double> in_vec = x - from, out_vec = to - x;
-  const double lin = length(in_vec), lout = length(out_vec);
-  Vec3<double> n = surface_normal(t, u, v);
-  const double ln = length(n);
-  if (!(lin > 0) || !(lout > 0) || !(ln > 0)) return verdict;
-  const Vec3<double> d_in = in_vec * (1 / lin), d_out = out_vec * (1 / lout);
-  n = n * (1 / ln);
-  if (dot(n, d_in) > 0) n = -n;
-  const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
-  const double side_from = dot(g, from - x), side_to = dot(g, to - x);
-  // Reflection stays on its side of the surface; refraction crosses it.
-  if (letter == 'R') {
-    if (!(side_from * side_to > 0) || !(dot(n, d_out) > 0)) return verdict;
-  } else {
-    if (!(side_from * side_to < 0) || !(dot(n, d_out) < 0)) return verdict;
-  }
-  Vec3<double> ideal;
-  const double ratio = side_from > 0 ? 1 / eta : eta;  // as index_ratio, from the side at hand
-  if (!specular_direction(letter, d_in, n, ratio, ideal)) return verdict;
-  verdict.residual = length(d_out - ideal);
-  verdict.valid = verdict.residual <= law_tolerance;
-  return verdict;
+  const LawCheck<double> law = check_law(letter == 'T', from, x, to, t.p[0], t.p[1], t.p[2],
+                                         surface_normal(t, u, v), eta, law_tolerance);
+  return Verdict{law.valid, law.valid ? law.residual : 0.0};
 }
 
 }  // namespace specpoly

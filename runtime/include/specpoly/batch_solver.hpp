@@ -22,9 +22,27 @@ struct BatchTimes {
   double pack = 0, coefficients = 0, bezout = 0, determinant = 0, roots = 0, validation = 0;
 };
 
-// Results in query order, the same paths as solve() up to rounding. Every query must name the
-// same chain. Chains with unrolled kernels (one vertex) run the batched stages; others, and the
-// bisection and QZ solvers, solve tuple by tuple, spread over the threads alike.
+// A batch's answers in flat arrays, filled without an allocation per tuple or path: tuple i's
+// paths are p in [offsets[i], offsets[i + 1]), path p's vertices
+// vertices[p * length .. (p + 1) * length).
+struct BatchPaths {
+  int length = 0;            // vertices per path: the chain's
+  std::vector<int> offsets;  // one more than the tuples
+  std::vector<PathVertex> vertices;
+  std::vector<double> residuals;  // per path
+  std::vector<SolveStats> stats;  // per tuple
+  size_t size() const { return stats.size(); }
+  Result result(size_t tuple) const;  // tuple's answer as solve() gives it
+};
+
+// The batch API: answers in query order, the same paths as solve() up to rounding. Every query must
+// name the same chain. Chains with unrolled kernels (one vertex) run the batched stages; others,
+// and the bisection and QZ solvers, solve tuple by tuple, spread over the threads alike.
+BatchPaths solve_batch_paths(const std::vector<Query>& queries, Precision precision,
+                             const Options& options = {}, const BatchOptions& batch = {},
+                             BatchTimes* times = nullptr);
+
+// The same as one Result per query.
 std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision precision,
                                 const Options& options = {}, const BatchOptions& batch = {},
                                 BatchTimes* times = nullptr);

@@ -8,6 +8,7 @@
 #include "specpoly/bivariate.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/query.hpp"
+#include "specpoly/validate.hpp"
 
 namespace specpoly {
 
@@ -28,6 +29,9 @@ struct TupleState {
   Scalar v_roots[Capacity::kReducedDetDegree];
   int v_count = 0;
   double eta[8];
+  // The expand solver's paths as validation finds them; validate() copies them to result.paths,
+  // the batch API reads them directly (no allocation per path).
+  std::vector<FoundVertex> found;
   Result result;
 };
 
@@ -45,10 +49,15 @@ class Phases {
   void roots(TupleState<Scalar>& s) const;
   void validate(TupleState<Scalar>& s) const;
   // The rest of add_candidate for a candidate already polished to convergence (the batched
-  // polish ends here): the physics check, the path list, and the grazing neighbours' seeds.
+  // polish ends here): the physics check, the found list, and the grazing neighbours' seeds.
   // g holds (da/du, da/dv, db/du, db/dv) at (u, v).
   void accept_candidate(TupleState<Scalar>& s, Scalar u, Scalar v, const Scalar g[4],
                         std::vector<std::pair<Scalar, Scalar>>* siblings) const;
+  // A valid path at (u, v), surface point x: into the found list (once), and where the curves
+  // a = 0 and b = 0 graze (gradients g), seeds for its close neighbour into siblings.
+  void record_path(TupleState<Scalar>& s, Scalar u, Scalar v, const Vec3<double>& x,
+                   double residual, const Scalar g[4],
+                   std::vector<std::pair<Scalar, Scalar>>* siblings) const;
   double inside_tolerance() const { return inside_tolerance_; }
   double law_tolerance() const { return law_tolerance_; }
   int newton_steps() const { return newton_steps_; }

@@ -2,6 +2,8 @@
 // (un-normalised) geometry, whatever precision produced the candidate.
 #pragma once
 
+#include <cmath>
+#include <utility>
 #include <vector>
 
 #include "specpoly/query.hpp"
@@ -34,8 +36,30 @@ constexpr double same_path_distance() {
   return sizeof(Scalar) == sizeof(float) ? 1e-3 : 1e-5;
 }
 
-// Adds a path unless it repeats one already there, keeping the lower residual of the two.
-void add_path(std::vector<Path>& paths, Path path, double same);
+// A one-vertex path without a vertex list of its own (the expand solver's answers, gathered in a
+// list that keeps its capacity from tuple to tuple).
+struct FoundVertex {
+  PathVertex vertex;
+  double residual = 0;
+};
+
+inline const PathVertex& first_vertex(const Path& p) { return p.vertices[0]; }
+inline const PathVertex& first_vertex(const FoundVertex& p) { return p.vertex; }
+
+// Adds a path unless it repeats one already there (the first vertices' (u, v) within `same`),
+// keeping the lower residual of the two.
+template <typename P>
+void add_path(std::vector<P>& paths, P path, double same) {
+  const PathVertex& x = first_vertex(path);
+  for (P& p : paths) {
+    const PathVertex& y = first_vertex(p);
+    if (std::abs(y.u - x.u) < same && std::abs(y.v - x.v) < same) {
+      if (path.residual < p.residual) p = std::move(path);
+      return;
+    }
+  }
+  paths.push_back(std::move(path));
+}
 
 // Law at one vertex: `letter` R or T, eta = index behind / index in front.
 Verdict check_vertex(char letter, const Vec3<double>& from, const Vec3<double>& x,

@@ -17,6 +17,7 @@
 #include "batch/lane_block.hpp"
 #include "specpoly/polish_rules.hpp"
 #include "specpoly/simd/lanes.hpp"
+#include "specpoly/vertex_law.hpp"
 
 namespace specpoly::batch {
 
@@ -124,6 +125,52 @@ struct CandidateLanes {
       Seeds retry;
       polish_all(blk, seeds, blk.newton_steps, &retry);
       polish_all(blk, retry, kMorePolishSteps, nullptr);
+      check_all(blk);
+    }
+  }
+
+  // The physics check of every converged candidate, in double lanes of this architecture.
+  static void check_all(LaneBlock<S>& blk) {
+    using D = typename simd::DoubleLanes<B>::type;
+    using LD = simd::Lanes<D>;
+    constexpr int kWD = LD::kSize;
+    int lane[kMaxLanes * kMaxCandidates + kWD], slot[kMaxLanes * kMaxCandidates + kWD];
+    int n = 0;
+    for (int l = 0; l < blk.lanes; ++l)
+      for (int c = 0; c < blk.cand_count[l]; ++c)
+        if (blk.cand_ok[l][c]) lane[n] = l, slot[n++] = c;
+    for (int base = 0; base < n; base += kWD) {
+      alignas(64) double u[kWD], v[kWD], geo[kGeometry][kWD];
+      for (int i = 0; i < kWD; ++i) {
+        const int k = std::min(base + i, n - 1);
+        u[i] = double(blk.cand_u[lane[k]][slot[k]]);
+        v[i] = double(blk.cand_v[lane[k]][slot[k]]);
+        for (int g = 0; g < kGeometry; ++g) geo[g][i] = blk.geometry[g * blk.lanes + lane[k]];
+      }
+      auto vec = [&](int g) {
+        return Vec3<D>{LD::load(geo[g]), LD::load(geo[g + 1]), LD::load(geo[g + 2])};
+      };
+      const D du = LD::load(u), dv = LD::load(v);
+      const D tol(blk.inside_tolerance);
+      // inside_triangle; comparisons also reject non-finite (u, v).
+      const auto inside = du >= -tol && dv >= -tol && du + dv <= D(1.0) + tol;
+      const Vec3<D> x = barycentric(vec(6), vec(9), vec(12), du, dv);
+      const LawCheck<D> law = check_law(K::kRefract, vec(0), x, vec(3), vec(6), vec(9), vec(12),
+                                        barycentric(vec(15), vec(18), vec(21), du, dv),
+                                        LD::load(geo[24]), D(blk.law_tolerance));
+      alignas(64) bool valid[kWD];
+      alignas(64) double residual[kWD], px[3][kWD];
+      LD::store_mask(inside && law.valid, valid);
+      LD::store(law.residual, residual);
+      LD::store(x.x, px[0]);
+      LD::store(x.y, px[1]);
+      LD::store(x.z, px[2]);
+      for (int i = 0; i < kWD && base + i < n; ++i) {
+        const int l = lane[base + i], c = slot[base + i];
+        blk.cand_valid[l][c] = valid[i];
+        blk.cand_residual[l][c] = residual[i];
+        for (int k = 0; k < 3; ++k) blk.cand_x[l][c][k] = px[k][i];
+      }
     }
   }
 

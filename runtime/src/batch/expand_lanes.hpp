@@ -117,6 +117,7 @@ struct ExpandLanes {
     static constexpr int kDetDegree = generated::chain_##C::kDetDegree;            \
     static constexpr int kScratch = generated::chain_##C::kScratch;                \
     static constexpr bool kExpand = generated::chain_##C::kExpand;                 \
+    static constexpr bool kRefract = generated::chain_##C::kName[0] == 'T';        \
     template <typename T>                                                          \
     static void coefficients(const T* in, T* a, T* b, T* t) {                      \
       generated::chain_##C::coefficients<T>(in, a, b, t);                          \

@@ -24,6 +24,10 @@ enum LaneFlag : unsigned char {
   kLaneValidateScalar = 16,  // a candidate needs the scalar validation's special cases
 };
 
+// A tuple's own geometry for the physics check, value k of lane i at [k * lanes + i]: start,
+// end, P0, P1, P2, N0, N1, N2 (x, y, z each; unnormalised, as the query gives them), then eta.
+inline constexpr int kGeometry = 25;
+
 // The u-roots at each v-root give at most two candidates (a is quadratic in u where the
 // candidate stage runs).
 inline constexpr int kMaxCandidates = 2 * Capacity::kDetDegree;
@@ -34,6 +38,9 @@ struct LaneBlock {
   Scalar slack = 0;      // the inside-triangle slack: roots are sought on [-slack, 1 + slack]
   int newton_steps = 2;  // polish steps per candidate (Options::newton_steps)
   Scalar candidate_tolerance = 0;  // |a|, |b| over their term sizes for a converged candidate
+  double inside_tolerance = 0;     // barycentric slack of the physics check
+  double law_tolerance = 0;        // largest accepted residual of the law
+  alignas(64) double geometry[kGeometry * kMaxLanes];
   alignas(64) Scalar in[Capacity::kInputs * kMaxLanes];
   alignas(64) Scalar a[Capacity::kTerms * kMaxLanes];
   alignas(64) Scalar b[Capacity::kTerms * kMaxLanes];
@@ -48,6 +55,11 @@ struct LaneBlock {
   Scalar cand_u[kMaxLanes][kMaxCandidates], cand_v[kMaxLanes][kMaxCandidates];
   Scalar cand_g[kMaxLanes][kMaxCandidates][4];
   bool cand_ok[kMaxLanes][kMaxCandidates];
+  // For converged candidates, the physics check: whether the law holds inside the triangle, its
+  // residual, and the surface point.
+  bool cand_valid[kMaxLanes][kMaxCandidates];
+  double cand_residual[kMaxLanes][kMaxCandidates];
+  double cand_x[kMaxLanes][kMaxCandidates][3];
   int cand_count[kMaxLanes];
 };
 

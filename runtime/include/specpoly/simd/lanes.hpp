@@ -79,4 +79,15 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   static Mask none() { return Mask(false); }
 };
 
+// Doubles in the lanes of B's architecture: the physics check runs in double whatever the
+// solver's precision.
+template <typename B, typename = void>
+struct DoubleLanes {
+  using type = double;
+};
+template <typename B>
+struct DoubleLanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
+  using type = xsimd::batch<double, typename B::arch_type>;
+};
+
 }  // namespace specpoly::simd
