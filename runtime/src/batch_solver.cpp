@@ -83,9 +83,12 @@ class ChunkSolver {
     };
     for (int i = 0; i < count; ++i) {
       w.phases[i].emplace(queries[i], options_, kernels_);
-      w.phases[i]->pack(w.states[i]);
+      w.phases[i]->reset(w.states[i]);
     }
-    for (int g = 0; g < groups; ++g) transpose_in(queries, w, g, count);
+    for (int g = 0; g < groups; ++g) {
+      transpose_in(queries, w, g, count);
+      stages_.pack(chain_, *w.groups[g]);
+    }
     lap(w.times.pack);
     for (int g = 0; g < groups; ++g) stages_.coefficients(chain_, *w.groups[g]);
     lap(w.times.coefficients);
@@ -137,11 +140,8 @@ class ChunkSolver {
     blk.candidate_tolerance = Scalar(candidate_tolerance<Scalar>());
     blk.inside_tolerance = w.phases[0]->inside_tolerance();
     blk.law_tolerance = w.phases[0]->law_tolerance();
-    const int n = w.states[0].kernels->input_count;
     for (int i = 0; i < lanes; ++i) {
       const int tuple = std::min(g * lanes + i, count - 1);
-      const Scalar* in = w.states[tuple].in;
-      for (int k = 0; k < n; ++k) blk.in[k * lanes + i] = in[k];
       const Query& q = queries[tuple];
       const Triangle& t = q.triangles[0];
       double* geo = blk.geometry + i;
@@ -164,6 +164,7 @@ class ChunkSolver {
     const int lanes = blk.lanes;
     const unsigned char flags = blk.flags[lane];
     if (flags & batch::kLaneReduced) {
+      ph.pack(s);
       ph.coefficients(s);
       ph.bezout(s);
       ph.determinant(s);

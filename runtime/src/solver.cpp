@@ -7,6 +7,7 @@
 
 #include "specpoly/bisection.hpp"
 #include "specpoly/bivariate.hpp"
+#include "specpoly/pack_geometry.hpp"
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
 #include "specpoly/reduced_resultant.hpp"
@@ -25,37 +26,12 @@ constexpr double default_law_tolerance() {
   return sizeof(Scalar) == sizeof(float) ? 2e-3 : 1e-6;
 }
 
-// An axis along the plane-of-incidence normal keeps the reflection constraint free of a shared
-// factor; when start-end is parallel to the normal any axis perpendicular to it does.
-Vec3<double> gauge_axis(const Vec3<double>& s, const Vec3<double>& normal) {
-  Vec3<double> k = cross(normal, s);
-  const double ls = length(s), ln = length(normal), lk = length(k);
-  if (lk > 1e-3 * ls * ln) return k * (1.0 / lk);
-  const Vec3<double> d = s * (1.0 / ls);
-  const Vec3<double> helper = std::abs(d.x) < 0.57   ? Vec3<double>{1, 0, 0}
-                              : std::abs(d.y) < 0.57 ? Vec3<double>{0, 1, 0}
-                                                     : Vec3<double>{0, 0, 1};
-  return normalize(cross(d, helper));
-}
-
 template <typename Scalar>
 Scalar max_abs(const Scalar* c, int n) {
   using std::abs;
   Scalar m = Scalar(0);
   for (int i = 0; i < n; ++i) m = std::max(m, Scalar(abs(c[i])));
   return m;
-}
-
-// Whether a triangle's vertex normals point the same way to rounding (flat shading).
-// Squared lengths: this runs for every tuple, and the test needs no square root.
-bool parallel_normals(const Triangle& t) {
-  for (int i = 0; i < 3; ++i) {
-    const Vec3<double>& a = t.n[size_t(i)];
-    const Vec3<double>& b = t.n[size_t((i + 1) % 3)];
-    const Vec3<double> c = cross(a, b);
-    if (!(dot(a, b) > 0) || dot(c, c) > 1e-24 * dot(a, a) * dot(b, b)) return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -97,86 +73,30 @@ Phases<Scalar>::Phases(const Query& query, const Options& options,
 }
 
 template <typename Scalar>
-void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
-  const Triangle& t0 = query_.triangles[0];
+void Phases<Scalar>::reset(TupleState<Scalar>& s) const {
   s.kernels = kernels_;
   if (s.scratch.size() < size_t(kernels_->scratch) + 1) s.scratch.resize(kernels_->scratch + 1);
   s.result.paths.clear();
   s.found.clear();
   s.result.stats = SolveStats{};
-  s.center = (t0.p[0] + t0.p[1] + t0.p[2]) * (1.0 / 3.0);
-  // Largest squared distances, then one square root (which is monotonic and correctly rounded:
-  // the same value as the largest root).
-  double extent2 = 0;
-  for (const Triangle& t : query_.triangles)
-    for (const auto& p : t.p) extent2 = std::max(extent2, dot(p - s.center, p - s.center));
-  const double extent = std::sqrt(extent2);
-  s.scale = extent > 0 ? extent : 1.0;
-  const double inv = 1.0 / s.scale;
-  int k = 0;
-  auto put = [&](const Vec3<double>& v) {
-    s.in[k++] = Scalar(v.x);
-    s.in[k++] = Scalar(v.y);
-    s.in[k++] = Scalar(v.z);
-  };
-  put((query_.start - s.center) * inv);
-  put((query_.end - s.center) * inv);
-  Vec3<double> mean_normal{};
-  for (int i = 0; i < kernels_->length; ++i) {
-    const Triangle& t = query_.triangles[i];
-    for (const auto& p : t.p) put((p - s.center) * inv);
-    double longest2 = 0;
-    for (const auto& n : t.n) longest2 = std::max(longest2, dot(n, n));
-    const double nmax = std::sqrt(longest2);
-    // Parallel vertex normals of different lengths interpolate to one direction scaled by a
-    // linear factor that then divides both constraints, and det R(v) vanishes for every v (the
-    // stability suite's flat class lost half its paths). The shading direction is the same with
-    // equal normals, which is what the kernels get; validation keeps the query's own.
-    if (parallel_normals(t)) {
-      const Vec3<double> common = normalize(t.n[0] + t.n[1] + t.n[2]);
-      for (int c = 0; c < 3; ++c) put(common);
-    } else {
-      for (const auto& n : t.n) put(n * (1.0 / nmax));
+}
+
+template <typename Scalar>
+void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
+  reset(s);
+  constexpr int kMax = sizeof(s.eta) / sizeof(s.eta[0]);
+  const int length = kernels_->length;
+  if (length > kMax) throw std::logic_error("chain longer than the tuple state holds");
+  Vec3<double> p[3 * kMax], n[3 * kMax];
+  for (int i = 0; i < length; ++i)
+    for (int c = 0; c < 3; ++c) {
+      p[3 * i + c] = query_.triangles[size_t(i)].p[size_t(c)];
+      n[3 * i + c] = query_.triangles[size_t(i)].n[size_t(c)];
     }
-    // Light that arrives from behind sees the reciprocal ratio of indices.
-    const Vec3<double> g = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
-    // Light arrives from the start at the first vertex and from the previous triangle after.
-    const Vec3<double> from = i == 0
-                                  ? query_.start
-                                  : (query_.triangles[i - 1].p[0] + query_.triangles[i - 1].p[1] +
-                                     query_.triangles[i - 1].p[2]) *
-                                        (1.0 / 3.0);
-    const double side = dot(g, from - t.p[0]);
-    s.eta[i] = side >= 0 ? query_.eta[i] : 1.0 / query_.eta[i];
-    Scalar* scalars = s.in + 6 + i * generated::kVertexStride;
-    scalars[generated::kScalarEta] = Scalar(s.eta[i]);
-    scalars[generated::kScalarInvEta] = Scalar(1.0 / s.eta[i]);
-    scalars[generated::kScalarSigma] = Scalar(side >= 0 ? -1 : 1);
-    // The square-root approximant's inputs belong to refractions before the last vertex; the
-    // bin coefficients are set per system by the solver.
-    for (int k : {generated::kScalarMu, generated::kScalarSmu, generated::kScalarC0,
-                  generated::kScalarC1, generated::kScalarD0, generated::kScalarD1})
-      scalars[k] = Scalar(1);
-    if (i == 0 && kernels_->length > 1) {
-      // beta <= |x - start|^2 |n|^2, each bounded by its largest value at a corner (normalised).
-      double dmax = 0, nmax2 = 0;
-      for (const auto& p : t.p) dmax = std::max(dmax, dot(p - query_.start, p - query_.start));
-      for (const auto& n : t.n) nmax2 = std::max(nmax2, dot(n, n) / (nmax * nmax));
-      const double mu = dmax * inv * inv * nmax2;
-      scalars[generated::kScalarMu] = Scalar(mu);
-      scalars[generated::kScalarSmu] = Scalar(std::sqrt(mu));
-      Vec3<double> mean{};
-      for (const auto& n : t.n) mean = mean + n;
-      const Vec3<double> centroid = (t.p[0] + t.p[1] + t.p[2]) * (1.0 / 3.0);
-      scalars[generated::kScalarSigma] = Scalar(dot(centroid - query_.start, mean) >= 0 ? 1 : -1);
-    }
-    k += generated::kVertexStride - 18;
-  }
-  for (const auto& n : query_.triangles.back().n) mean_normal = mean_normal + normalize(n);
-  const Triangle& last = query_.triangles.back();
-  const Vec3<double> ng = cross(last.p[1] - last.p[0], last.p[2] - last.p[0]);
-  if (length(mean_normal) < 1e-6) mean_normal = ng;
-  put(gauge_axis(query_.end - query_.start, mean_normal));
+  double in[Capacity::kInputs];
+  pack_geometry(PackInput<double>{query_.start, query_.end, p, n, query_.eta.data(), length}, in,
+                s.eta);
+  for (int k = 0; k < kernels_->input_count; ++k) s.in[k] = Scalar(in[k]);
 }
 
 template <typename Scalar>

@@ -42,6 +42,8 @@ class Phases {
   // With the chain's kernels already looked up (the batch API: one lookup per batch, not per
   // tuple); they must be query.chain's.
   Phases(const Query& query, const Options& options, const ChainKernels<Scalar>* kernels);
+  // Clears the answers and statistics of a state about to take this query.
+  void reset(TupleState<Scalar>& s) const;
   void pack(TupleState<Scalar>& s) const;
   void coefficients(TupleState<Scalar>& s) const;
   void bezout(TupleState<Scalar>& s) const;

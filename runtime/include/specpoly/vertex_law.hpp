@@ -5,6 +5,7 @@
 #pragma once
 
 #include "specpoly/simd/lanes.hpp"
+#include "specpoly/simd/vec3_lanes.hpp"
 #include "specpoly/vec3.hpp"
 
 namespace specpoly {
@@ -14,12 +15,6 @@ struct LawCheck {
   typename simd::Lanes<S>::Mask valid;
   S residual;  // |outgoing unit direction - ideal specular direction|, where valid
 };
-
-template <typename S>
-Vec3<S> select(typename simd::Lanes<S>::Mask m, const Vec3<S>& a, const Vec3<S>& b) {
-  using L = simd::Lanes<S>;
-  return {L::select(m, a.x, b.x), L::select(m, a.y, b.y), L::select(m, a.z, b.z)};
-}
 
 // Light from `from` meets the triangle (p0, p1, p2) at x with interpolated shading normal
 // `normal` and leaves towards `to`, by reflection (refract false) or by refraction with

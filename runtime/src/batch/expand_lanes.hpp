@@ -8,6 +8,7 @@
 
 #include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
+#include "batch/pack_lanes.hpp"
 #include "registry.hpp"
 #include "specpoly/simd/lane_roots.hpp"
 #include "specpoly/simd/lanes.hpp"
@@ -108,6 +109,7 @@ struct ExpandLanes {
 #define SPECPOLY_LANE_CHAIN(C)                                                     \
   struct LaneChain_##C {                                                           \
     static constexpr int kInputCount = generated::chain_##C::kInputCount;          \
+    static constexpr int kLength = generated::chain_##C::kLength;                  \
     static constexpr int kTermsA = generated::chain_##C::kTermsA;                  \
     static constexpr int kTermsB = generated::chain_##C::kTermsB;                  \
     static constexpr const int (&kExpA)[kTermsA][2] = generated::chain_##C::kExpA; \
@@ -134,14 +136,16 @@ struct ExpandLanes {
 
 SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CHAIN)
 
-enum Stage { kCoefficients, kBezout, kDeterminant, kRoots, kCandidates };
+enum Stage { kPack, kCoefficients, kBezout, kDeterminant, kRoots, kCandidates };
 
 // One dispatch case per chain with unrolled kernels; the others never reach the batched stages.
 #define SPECPOLY_LANE_CASE(C)                              \
   if (chain == index) {                                    \
     if constexpr (LaneChain_##C::kExpand) {                \
       using E = ExpandLanes<B, LaneChain_##C>;             \
-      if constexpr (kStage == kCoefficients) {             \
+      if constexpr (kStage == kPack) {                     \
+        PackLanes<B, LaneChain_##C>::pack(blk);            \
+      } else if constexpr (kStage == kCoefficients) {      \
         E::coefficients(blk);                              \
       } else if constexpr (kStage == kBezout) {            \
         E::bezout(blk);                                    \
@@ -167,6 +171,7 @@ template <typename B>
 LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
   return {arch,
           simd::Lanes<B>::kSize,
+          &run_stage<B, kPack>,
           &run_stage<B, kCoefficients>,
           &run_stage<B, kBezout>,
           &run_stage<B, kDeterminant>,

@@ -70,6 +70,7 @@ template <typename Scalar>
 struct LaneStages {
   const char* arch;
   int lanes;
+  void (*pack)(int chain, LaneBlock<Scalar>& block);
   void (*coefficients)(int chain, LaneBlock<Scalar>& block);
   void (*bezout)(int chain, LaneBlock<Scalar>& block);
   void (*determinant)(int chain, LaneBlock<Scalar>& block);
