@@ -88,6 +88,38 @@ def test_bisection_chains_batch_tuple_by_tuple():
     assert [len(a["paths"]) for a in one] == [len(b["paths"]) for b in two]
 
 
+@pytest.mark.parametrize("chain", ["R", "T", "RR"])
+def test_numpy_answers_hold_the_same_paths_as_the_list(chain):
+    # arrays=True is the flat output a renderer takes (no object per path); it must be the same
+    # answers as the list, tuple by tuple, including tuples without paths.
+    rt = runtime.load()
+    if chain == "RR":
+        from specpoly.forward import plant_chain
+
+        rng = np.random.default_rng(2)
+        cases = [plant_chain(rng, chain) for _ in range(12)]
+    else:
+        cases = plant_many(4, chain, 300)
+    arrays = as_batch(cases)
+    listed = rt.solve_batch(chain, *arrays, threads=2)
+    flat = rt.solve_batch(chain, *arrays, threads=2, arrays=True)
+    offsets = flat["offsets"]
+    assert offsets.shape == (len(cases) + 1,) and offsets[0] == 0
+    assert flat["positions"].shape == (offsets[-1], len(chain), 3)
+    assert flat["uv"].shape == (offsets[-1], len(chain), 2)
+    for i, answer in enumerate(listed):
+        rows = range(offsets[i], offsets[i + 1])
+        assert len(rows) == len(answer["paths"])
+        for row, path in zip(rows, answer["paths"]):
+            assert flat["residual"][row] == path["residual"]
+            for k, vertex in enumerate(path["vertices"]):
+                assert tuple(flat["positions"][row, k]) == tuple(vertex["position"])
+                assert tuple(flat["uv"][row, k]) == tuple(vertex["uv"])
+        for key in ("v_roots", "candidates", "rejected", "degenerate"):
+            assert flat[key][i] == answer["stats"][key]
+    assert offsets[-1] > 0
+
+
 def test_bench_batch_json_contract():
     result = run_cli(
         "bench",

@@ -116,6 +116,50 @@ std::vector<Query> make_queries(const std::string& chain, const Array& starts, c
   return queries;
 }
 
+// The flat batch answers as numpy arrays (no Python object per path).
+py::dict to_numpy(const BatchPaths& flat) {
+  const auto tuples = py::ssize_t(flat.size());
+  const auto paths = py::ssize_t(flat.residuals.size());
+  const auto length = py::ssize_t(flat.length);
+  py::array_t<long long> offsets(tuples + 1);
+  py::array_t<double> positions({paths, length, py::ssize_t(3)});
+  py::array_t<double> uv({paths, length, py::ssize_t(2)});
+  py::array_t<double> residual(paths);
+  py::array_t<int> v_roots(tuples), candidates(tuples), rejected(tuples);
+  py::array_t<bool> degenerate(tuples);
+  auto o = offsets.mutable_unchecked<1>();
+  for (py::ssize_t i = 0; i <= tuples; ++i) o(i) = flat.offsets[size_t(i)];
+  auto x = positions.mutable_unchecked<3>();
+  auto w = uv.mutable_unchecked<3>();
+  auto r = residual.mutable_unchecked<1>();
+  for (py::ssize_t p = 0; p < paths; ++p) {
+    r(p) = flat.residuals[size_t(p)];
+    for (py::ssize_t k = 0; k < length; ++k) {
+      const PathVertex& v = flat.vertices[size_t(p * length + k)];
+      x(p, k, 0) = v.position.x, x(p, k, 1) = v.position.y, x(p, k, 2) = v.position.z;
+      w(p, k, 0) = v.u, w(p, k, 1) = v.v;
+    }
+  }
+  auto vr = v_roots.mutable_unchecked<1>();
+  auto ca = candidates.mutable_unchecked<1>();
+  auto re = rejected.mutable_unchecked<1>();
+  auto de = degenerate.mutable_unchecked<1>();
+  for (py::ssize_t i = 0; i < tuples; ++i) {
+    const SolveStats& st = flat.stats[size_t(i)];
+    vr(i) = st.v_roots, ca(i) = st.candidates, re(i) = st.rejected, de(i) = st.degenerate;
+  }
+  py::dict out;
+  out["offsets"] = offsets;
+  out["positions"] = positions;
+  out["uv"] = uv;
+  out["residual"] = residual;
+  out["v_roots"] = v_roots;
+  out["candidates"] = candidates;
+  out["rejected"] = rejected;
+  out["degenerate"] = degenerate;
+  return out;
+}
+
 py::dict to_python(const Result& r) {
   py::list paths;
   for (const Path& p : r.paths) {
@@ -319,21 +363,22 @@ PYBIND11_MODULE(_specpoly, m) {
          const Array& eta, const std::string& precision, int newton_steps, double inside_tolerance,
          double law_tolerance, const std::string& solver, int pieces, int iterations,
          int dent_steps, double truncation, const SqrtTable& sqrt_table, int threads, int batch,
-         const std::string& lanes) {
+         const std::string& lanes, bool arrays) {
         const auto queries = make_queries(chain, starts, ends, triangles, eta);
         const Precision p = parse_precision(precision);
         const Options o =
             solver_options(make_options(newton_steps, inside_tolerance, law_tolerance), solver,
                            pieces, iterations, dent_steps, truncation, sqrt_table);
         const BatchOptions b = batch_options(threads, batch, lanes);
-        std::vector<Result> results;
+        BatchPaths flat;
         {
           py::gil_scoped_release release;
-          results = solve_batch(queries, p, o, b);
+          flat = solve_batch_paths(queries, p, o, b);
         }
+        if (arrays) return py::object(to_numpy(flat));
         py::list out;
-        for (const Result& r : results) out.append(to_python(r));
-        return out;
+        for (size_t i = 0; i < flat.size(); ++i) out.append(to_python(flat.result(i)));
+        return py::object(out);
       },
       py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),
       py::arg("precision") = "double", py::arg("newton_steps") = Options{}.newton_steps,
@@ -342,9 +387,13 @@ PYBIND11_MODULE(_specpoly, m) {
       py::arg("iterations") = Options{}.iterations, py::arg("dent_steps") = Options{}.dent_steps,
       py::arg("truncation") = Options{}.truncation, py::arg("sqrt_table") = SqrtTable{},
       py::arg("threads") = 0, py::arg("batch") = BatchOptions{}.batch, py::arg("lanes") = "auto",
+      py::arg("arrays") = false,
       "Solves N tuples of one chain (numpy arrays: starts (N,3), ends (N,3), triangles "
       "(N,k,2,3,3), eta (N,k)) through the batch API: SIMD lanes (lanes: auto, avx512, avx2, "
-      "scalar; none: the scalar solver tuple by tuple) and threads (0: all cores).");
+      "scalar; none: the scalar solver tuple by tuple) and threads (0: all cores). A list of "
+      "{paths, stats} per tuple; with arrays=True one dict of numpy arrays instead: tuple i's "
+      "paths are rows offsets[i]:offsets[i+1] of positions (P,k,3), uv (P,k,2) and residual "
+      "(P), and v_roots, candidates, rejected, degenerate are per tuple.");
 
   m.def(
       "batch_arch", [](const std::string& lanes) { return batch_arch(lanes); },

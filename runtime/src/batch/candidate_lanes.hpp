@@ -7,12 +7,13 @@
 // leave the other lanes idle. Each lane repeats the scalar path's operations in its order
 // (find_roots' closed-form quadratic, Bivariate::evaluate, newton_polish), so a candidate's bits
 // do not depend on its neighbours. What the scalar path treats specially is not repeated: a
-// tuple with a u-polynomial at rounding-noise size, a root at a tolerance boundary, a tangency,
-// is flagged kLaneValidateScalar, and Phases::validate takes the whole tuple.
+// tuple where a u-polynomial is rounding noise, or a u-root may sit at an interval end or be a
+// tangency, is flagged kLaneValidateScalar, and Phases::validate takes the whole tuple.
 #pragma once
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 #include "batch/lane_block.hpp"
 #include "specpoly/polish_rules.hpp"
@@ -43,10 +44,43 @@ struct CandidateLanes {
   static constexpr bool kQuadraticA = kDuA == 2 && kDuA <= kDuB;
   static constexpr int kMaxSlots = kW * K::kDetDegree;
 
+  // One of the two polynomials with its exponents as constants, so that the term loops below
+  // unroll into straight-line code on registers (a runtime-indexed row would live in memory).
+  template <bool kA>
+  struct Poly {
+    static constexpr int kTerms = kA ? K::kTermsA : K::kTermsB;
+    static constexpr int kDu = kA ? kDuA : kDuB;
+    static constexpr int kDv = kA ? kDvA : kDvB;
+    static constexpr int u(int t) {
+      if constexpr (kA)
+        return K::kExpA[t][0];
+      else
+        return K::kExpB[t][0];
+    }
+    static constexpr int v(int t) {
+      if constexpr (kA)
+        return K::kExpA[t][1];
+      else
+        return K::kExpB[t][1];
+    }
+  };
+  using PolyA = Poly<true>;
+  using PolyB = Poly<false>;
+
+  // Bivariate::evaluate's rows, term by term in its order (a left-to-right fold).
+  template <typename P, size_t... I>
+  static void rows(const B* c, const B* pv, const B* dpv, B* row, B* row_v, B* row_abs,
+                   std::index_sequence<I...>) {
+    ((row[P::u(I)] = row[P::u(I)] + c[I] * pv[P::v(I)],
+      row_v[P::u(I)] = row_v[P::u(I)] + c[I] * dpv[P::v(I)],
+      row_abs[P::u(I)] = row_abs[P::u(I)] + L::abs(c[I] * pv[P::v(I)])),
+     ...);
+  }
+
   // Bivariate::evaluate's arithmetic, in its order: f, df/du, df/dv and sum |c u^i v^j|.
-  template <int kTerms, int kDu, int kDv>
-  static void evaluate(const B* c, const int (&e)[kTerms][2], B u, B v, B& f, B& fu, B& fv,
-                       B& size) {
+  template <typename P>
+  static void evaluate(const B* c, B u, B v, B& f, B& fu, B& fv, B& size) {
+    constexpr int kDu = P::kDu, kDv = P::kDv;
     B pv[kDv + 1], dpv[kDv + 1], row[kDu + 1], row_v[kDu + 1], row_abs[kDu + 1];
     for (int i = 0; i <= kDu; ++i) row[i] = row_v[i] = row_abs[i] = B(S(0));
     pv[0] = B(S(1));
@@ -55,12 +89,7 @@ struct CandidateLanes {
       dpv[j] = B(S(j)) * pv[j - 1];
       pv[j] = pv[j - 1] * v;
     }
-    for (int k = 0; k < kTerms; ++k) {
-      const int i = e[k][0], j = e[k][1];
-      row[i] = row[i] + c[k] * pv[j];
-      row_v[i] = row_v[i] + c[k] * dpv[j];
-      row_abs[i] = row_abs[i] + L::abs(c[k] * pv[j]);
-    }
+    rows<P>(c, pv, dpv, row, row_v, row_abs, std::make_index_sequence<P::kTerms>{});
     const B au = L::abs(u);
     f = row[kDu];
     fv = row_v[kDu];
@@ -285,8 +314,8 @@ struct CandidateLanes {
     for (int k = 0; k < K::kTermsA; ++k) ca[k] = gather(blk.a, k, blk.lanes, lane);
     for (int k = 0; k < K::kTermsB; ++k) cb[k] = gather(blk.b, k, blk.lanes, lane);
     B f0, f1, au, av, bu, bv, s0, s1;
-    evaluate<K::kTermsA, kDuA, kDvA>(ca, K::kExpA, u, v, f0, au, av, s0);
-    evaluate<K::kTermsB, kDuB, kDvB>(cb, K::kExpB, u, v, f1, bu, bv, s1);
+    evaluate<PolyA>(ca, u, v, f0, au, av, s0);
+    evaluate<PolyB>(cb, u, v, f1, bu, bv, s1);
     const B rounding(S(16) * eps);
     B last(std::numeric_limits<S>::infinity());
     M stopped = L::none();
@@ -304,8 +333,8 @@ struct CandidateLanes {
       u = L::select(stopped, u, u - du);
       v = L::select(stopped, v, v - dv);
       B nf0, nf1, nau, nav, nbu, nbv, ns0, ns1;
-      evaluate<K::kTermsA, kDuA, kDvA>(ca, K::kExpA, u, v, nf0, nau, nav, ns0);
-      evaluate<K::kTermsB, kDuB, kDvB>(cb, K::kExpB, u, v, nf1, nbu, nbv, ns1);
+      evaluate<PolyA>(ca, u, v, nf0, nau, nav, ns0);
+      evaluate<PolyB>(cb, u, v, nf1, nbu, nbv, ns1);
       f0 = L::select(stopped, f0, nf0), f1 = L::select(stopped, f1, nf1);
       au = L::select(stopped, au, nau), av = L::select(stopped, av, nav);
       bu = L::select(stopped, bu, nbu), bv = L::select(stopped, bv, nbv);
