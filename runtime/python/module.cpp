@@ -427,6 +427,11 @@ PYBIND11_MODULE(_specpoly, m) {
         d["tuples"] = r.tuples;
         d["repeats"] = r.repeats;
         d["paths"] = r.paths;
+        py::dict scalar;
+        scalar["roots"] = r.roots_scalar;
+        scalar["reduced"] = r.reduced;
+        scalar["validation"] = r.validation_scalar;
+        d["scalar_fallbacks"] = scalar;
         return d;
       },
       py::arg("chain"), py::arg("starts"), py::arg("ends"), py::arg("triangles"), py::arg("eta"),

@@ -28,6 +28,11 @@ BenchResult bench_batch(const std::vector<Query>& queries, Precision precision,
                                times.determinant, times.roots,        times.validation};
     for (int k = 0; k < 6; ++k) phases[k].push_back(seconds[k] * per);
     result.paths = paths;
+    if (times.tuples > 0) {
+      result.roots_scalar = double(times.roots_scalar) / double(times.tuples);
+      result.reduced = double(times.reduced) / double(times.tuples);
+      result.validation_scalar = double(times.validation_scalar) / double(times.tuples);
+    }
   }
   // Tuple-by-tuple solves (bisection chains) have no stage clocks.
   for (int k = 0; k < 6; ++k)

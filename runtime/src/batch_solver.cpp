@@ -110,6 +110,7 @@ class ChunkSolver {
       for (int k = 0; k <= degree; ++k) s.det[k] = blk.det[k * lanes + lane];
       s.det_degree = degree;
       w.phases[i]->roots(s);
+      ++w.times.roots_scalar;
       blk.root_count[lane] = s.v_count;
       for (int r = 0; r < s.v_count; ++r) blk.roots[lane][r] = s.v_roots[r];
     }
@@ -117,7 +118,10 @@ class ChunkSolver {
     for (int g = 0; g < groups; ++g) stages_.candidates(chain_, *w.groups[g]);
     for (int i = 0; i < count; ++i) {
       TupleState<Scalar>& s = w.states[i];
-      finish(*w.phases[i], s, *w.groups[i / lanes], i % lanes, w.siblings);
+      const Route taken = finish(*w.phases[i], s, *w.groups[i / lanes], i % lanes, w.siblings);
+      ++w.times.tuples;
+      w.times.reduced += taken == Route::kReduced;
+      w.times.validation_scalar += taken == Route::kScalarValidation;
       for (const FoundVertex& p : s.found) {
         out.vertices.push_back(p.vertex);
         out.residuals.push_back(p.residual);
@@ -159,7 +163,10 @@ class ChunkSolver {
 
   // The rest of a lane's solve on the scalar state: a lane whose u-degree dropped goes the
   // scalar way from its coefficients; the others take the batched determinant and roots.
-  void finish(const Phases<Scalar>& ph, TupleState<Scalar>& s, const LaneBlock<Scalar>& blk,
+  // How a tuple's solve ended: all in lanes, or partly by the scalar phases.
+  enum class Route { kLanes, kReduced, kScalarValidation };
+
+  Route finish(const Phases<Scalar>& ph, TupleState<Scalar>& s, const LaneBlock<Scalar>& blk,
               int lane, std::vector<std::pair<Scalar, Scalar>>& siblings) const {
     const int lanes = blk.lanes;
     const unsigned char flags = blk.flags[lane];
@@ -170,14 +177,14 @@ class ChunkSolver {
       ph.determinant(s);
       ph.roots(s);
       ph.validate(s);
-      return;
+      return Route::kReduced;
     }
     const ChainKernels<Scalar>& k = *s.kernels;
     SolveStats& stats = s.result.stats;
     s.found.clear();
     if (flags & batch::kLaneDegenerate) {
       stats.degenerate = true;
-      return;
+      return Route::kLanes;
     }
     stats.bezout_size = k.size;
     stats.degenerate = (flags & batch::kLaneDetZero) != 0;
@@ -199,7 +206,7 @@ class ChunkSolver {
     };
     if (flags & batch::kLaneValidateScalar) {
       scalar_validation();
-      return;
+      return Route::kScalarValidation;
     }
     // The lanes polished the candidates; a path whose curves graze seeds its neighbour, which
     // only the scalar validation searches: then it redoes the tuple.
@@ -215,7 +222,9 @@ class ChunkSolver {
       ph.record_path(s, blk.cand_u[lane][c], blk.cand_v[lane][c], Vec3<double>{x[0], x[1], x[2]},
                      blk.cand_residual[lane][c], blk.cand_g[lane][c], &siblings);
     }
-    if (!siblings.empty()) scalar_validation();
+    if (siblings.empty()) return Route::kLanes;
+    scalar_validation();
+    return Route::kScalarValidation;
   }
 
   const LaneStages<Scalar>& stages_;
@@ -231,6 +240,10 @@ void add_times(BatchTimes& into, const BatchTimes& t) {
   into.determinant += t.determinant;
   into.roots += t.roots;
   into.validation += t.validation;
+  into.tuples += t.tuples;
+  into.roots_scalar += t.roots_scalar;
+  into.reduced += t.reduced;
+  into.validation_scalar += t.validation_scalar;
 }
 
 int concurrency(int threads) {

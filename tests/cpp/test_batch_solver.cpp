@@ -142,6 +142,37 @@ TYPED_TEST(BatchSolver, ThreadsAndOddBatchSizesChangeNothing) {
   expect_same<TypeParam>(queries, b);
 }
 
+// The lanes carry the solve: on planted tuples only the rare special cases take a scalar path
+// (the counts the benchmark reports), and the flat answers are the list's.
+TYPED_TEST(BatchSolver, LanesCarryTheSolveAndFlatAnswersMatch) {
+  const Precision precision =
+      sizeof(TypeParam) == sizeof(float) ? Precision::kFloat : Precision::kDouble;
+  for (const std::string chain : {"R", "T"}) {
+    const auto queries = tuples(chain, 800, true, 13);
+    BatchTimes times;
+    const BatchPaths flat =
+        solve_batch_paths(queries, precision, Options{}, BatchOptions{}, &times);
+    ASSERT_EQ(times.tuples, long(queries.size()));
+    EXPECT_LT(times.validation_scalar, long(queries.size()) / 50) << chain;
+    EXPECT_LT(times.reduced, long(queries.size()) / 50) << chain;
+    // Float determinants sit closer to their rounding noise: more lanes need find_roots.
+    EXPECT_LT(times.roots_scalar, long(queries.size()) / (precision == Precision::kFloat ? 2 : 8))
+        << chain;
+    const auto listed = solve_batch(queries, precision);
+    ASSERT_EQ(flat.size(), listed.size());
+    ASSERT_EQ(flat.offsets.size(), listed.size() + 1);
+    for (size_t i = 0; i < listed.size(); ++i) {
+      const Result r = flat.result(i);
+      ASSERT_EQ(r.paths.size(), listed[i].paths.size());
+      for (size_t p = 0; p < r.paths.size(); ++p) {
+        EXPECT_EQ(r.paths[p].vertices[0].u, listed[i].paths[p].vertices[0].u);
+        EXPECT_EQ(r.paths[p].vertices[0].v, listed[i].paths[p].vertices[0].v);
+      }
+      EXPECT_EQ(r.stats.candidates, listed[i].stats.candidates);
+    }
+  }
+}
+
 TEST(BatchSolverChains, MultiVertexChainsSolveTupleByTuple) {
   Query q;
   q.chain = "RR";

@@ -20,6 +20,9 @@ struct BatchOptions {
 // are per chunk of tuples, a few nanoseconds per tuple).
 struct BatchTimes {
   double pack = 0, coefficients = 0, bezout = 0, determinant = 0, roots = 0, validation = 0;
+  // Tuples of the batched stages, and those that took a scalar path for part of the solve: the
+  // roots of det R(v) (find_roots), the whole solve after a drop of the u-degree, or validation.
+  long tuples = 0, roots_scalar = 0, reduced = 0, validation_scalar = 0;
 };
 
 // A batch's answers in flat arrays, filled without an allocation per tuple or path: tuple i's

@@ -18,6 +18,8 @@ struct BenchResult {
   long paths = 0;
   double det_evaluations = 0;  // bisection: per tuple (LU factorisations of R(v))
   double systems = 0;          // bisection: polynomial systems solved per tuple
+  // Batch API: fractions of the tuples that took a scalar path (BatchTimes' counts).
+  double roots_scalar = 0, reduced = 0, validation_scalar = 0;
 };
 
 // The median of repeated timings (the mean of the middle two for an even count).
