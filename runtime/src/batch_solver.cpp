@@ -167,7 +167,7 @@ class ChunkSolver {
   enum class Route { kLanes, kReduced, kScalarValidation };
 
   Route finish(const Phases<Scalar>& ph, TupleState<Scalar>& s, const LaneBlock<Scalar>& blk,
-              int lane, std::vector<std::pair<Scalar, Scalar>>& siblings) const {
+               int lane, std::vector<std::pair<Scalar, Scalar>>& siblings) const {
     const int lanes = blk.lanes;
     const unsigned char flags = blk.flags[lane];
     if (flags & batch::kLaneReduced) {
