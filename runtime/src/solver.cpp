@@ -87,15 +87,23 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
   constexpr int kMax = sizeof(s.eta) / sizeof(s.eta[0]);
   const int length = kernels_->length;
   if (length > kMax) throw std::logic_error("chain longer than the tuple state holds");
+  // One triangle's corners and normals are contiguous already; longer chains are gathered.
   Vec3<double> p[3 * kMax], n[3 * kMax];
-  for (int i = 0; i < length; ++i)
-    for (int c = 0; c < 3; ++c) {
-      p[3 * i + c] = query_.triangles[size_t(i)].p[size_t(c)];
-      n[3 * i + c] = query_.triangles[size_t(i)].n[size_t(c)];
-    }
+  const Vec3<double>* corners = query_.triangles[0].p.data();
+  const Vec3<double>* normals = query_.triangles[0].n.data();
+  if (length > 1) {
+    for (int i = 0; i < length; ++i)
+      for (int c = 0; c < 3; ++c) {
+        p[3 * i + c] = query_.triangles[size_t(i)].p[size_t(c)];
+        n[3 * i + c] = query_.triangles[size_t(i)].n[size_t(c)];
+      }
+    corners = p;
+    normals = n;
+  }
   double in[Capacity::kInputs];
-  pack_geometry(PackInput<double>{query_.start, query_.end, p, n, query_.eta.data(), length}, in,
-                s.eta);
+  pack_geometry(
+      PackInput<double>{query_.start, query_.end, corners, normals, query_.eta.data(), length}, in,
+      s.eta);
   for (int k = 0; k < kernels_->input_count; ++k) s.in[k] = Scalar(in[k]);
 }
 
