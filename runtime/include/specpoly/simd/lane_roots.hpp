@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "specpoly/simd/lanes.hpp"
 
@@ -63,13 +64,14 @@ struct ToBernstein {
   }
 };
 
-// Root in each bracket [a[j], b[j]] (count of them, all with a sign change: fa[j] is p at a[j])
-// of p (degree N, derivative dp), all brackets and lanes advancing together; x holds the starts
-// on entry and the roots on return. Each step evaluates every bracket with the Horner recurrences
-// interleaved: independent multiply-add chains keep both FMA ports busy.
+// Root in each bracket [a[j], b[j]] (j < slots; lane l holds count[l] of them, each with a sign
+// change: fa[j] is p at a[j]) of p (degree N, derivative dp), all brackets and lanes advancing
+// together; x holds the starts on entry and the roots on return. Each step evaluates the brackets
+// some lane still refines, with the Horner recurrences interleaved: independent multiply-add
+// chains keep both FMA ports busy.
 template <int N, int kMax, typename B>
-inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa,
-                            const typename Lanes<B>::Mask* active, int count, B tol, B* x) {
+inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa, B count, int slots,
+                            B tol, B* x) {
   using L = Lanes<B>;
   using M = typename L::Mask;
   using S = typename L::Scalar;
@@ -77,35 +79,36 @@ inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa,
   const B half(0.5), zero(0), two(2);
   B step_old[kMax], step[kMax];
   M done[kMax], rising[kMax];
-  M all_done = !L::none();
-  for (int j = 0; j < count; ++j) {
+  int open[kMax], n_open = 0;
+  for (int j = 0; j < slots; ++j) {
     step_old[j] = step[j] = b[j] - a[j];
-    done[j] = !active[j];
+    done[j] = !(B(S(j)) < count);
     rising[j] = fa[j] < zero;
-    all_done = all_done && done[j];
+    if (!L::all(done[j])) open[n_open++] = j;
   }
-  for (int it = 0; it < kMaxIter && !L::all(all_done); ++it) {
+  for (int it = 0; it < kMaxIter && n_open > 0; ++it) {
     B f[kMax], df[kMax];
-    for (int j = 0; j < count; ++j) {
-      f[j] = p[N];
-      df[j] = dp[N - 1];
+    for (int k = 0; k < n_open; ++k) {
+      f[k] = p[N];
+      df[k] = dp[N - 1];
     }
     for (int i = N - 1; i >= 0; --i)
-      for (int j = 0; j < count; ++j) f[j] = L::fma(f[j], x[j], p[i]);
+      for (int k = 0; k < n_open; ++k) f[k] = L::fma(f[k], x[open[k]], p[i]);
     for (int i = N - 2; i >= 0; --i)
-      for (int j = 0; j < count; ++j) df[j] = L::fma(df[j], x[j], dp[i]);
-    all_done = !L::none();
-    for (int j = 0; j < count; ++j) {
+      for (int k = 0; k < n_open; ++k) df[k] = L::fma(df[k], x[open[k]], dp[i]);
+    int still = 0;
+    for (int k = 0; k < n_open; ++k) {
+      const int j = open[k];
       const B xj = x[j];
-      const M below = (f[j] < zero) == rising[j];
+      const M below = (f[k] < zero) == rising[j];
       a[j] = L::select(below, xj, a[j]);
       b[j] = L::select(below, b[j], xj);
-      const B dx = L::newton_step(f[j], df[j]);
+      const B dx = L::newton_step(f[k], df[k]);
       B xn = xj - dx;
       const B adx = L::abs(dx);
       // Converged: the step is within tolerance (a step that lands just outside the bracket is
       // clamped back into it), or p is exactly zero.
-      const M exact = f[j] == zero;
+      const M exact = f[k] == zero;
       const M converged = adx <= tol || exact;
       const B clamped = L::min(L::max(xn, a[j]), b[j]);
       // The negated comparison also catches zero slopes and NaN steps.
@@ -119,24 +122,28 @@ inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa,
       step[j] = L::select(bad, xj - xn, dx);
       x[j] = L::select(done[j], xj, L::select(finish, result, xn));
       done[j] = done[j] || finish;
-      all_done = all_done && done[j];
+      if (!L::all(done[j])) open[still++] = j;
     }
+    n_open = still;
   }
 }
 
-// What the subdivision records per lane and piece, at the index of the piece's first leaf:
-// whether it holds exactly one root, its end values, and how many leaves it spans (0: none
-// recorded there); and the lanes that need find_roots. A lane's pieces are those where it
+// The state of the subdivision. Each lane's brackets are kept newest first (a shift register per
+// lane, so that recording one is a few selects and no lane reads another's), which the pieces'
+// left-to-right order makes descending. A lane's brackets are those of the pieces where it
 // settled, whatever its neighbours need, so a tuple's roots do not depend on its batch.
-template <typename B, int kLeaves>
-struct Leaves {
-  typename Lanes<B>::Mask single[kLeaves];
-  B left[kLeaves], right[kLeaves];
-  B span[kLeaves];
+template <typename B, int N>
+struct Subdivision {
   typename Lanes<B>::Mask unsure, alive;
-  B noise;  // rounding of a coefficient
+  B noise;        // rounding of a coefficient
+  B slope_noise;  // differences of coefficients this small may be a flat p to find_roots
+  B band_eps;     // 64 eps of find_roots' precision
+  B band_max;     // the tangency band (below) at the end of [lo, hi] farthest from 0, and more
   B lo, width;
   const B* abs_p;  // |p_i|: find_roots' tangency band is 64 eps sum |p_i| |x|^i
+  B a[N], b[N], fa[N], x[N];
+  B count;    // brackets per lane
+  int slots;  // the most brackets any lane has
 };
 
 // Classifies Bernstein coefficients q of a piece: sign variations 0 (no root), 1 (one root),
@@ -144,80 +151,128 @@ struct Leaves {
 // level hand the lane to find_roots). Lanes that settle are recorded on the piece whole and take
 // no part below it; while some lane has not, the piece is split at its midpoint (de Casteljau,
 // unrolled at compile time).
-template <int N, int Depth, int Index, typename B, int kLeaves>
-inline void subdivide(const B* q, Leaves<B, kLeaves>& leaves) {
+template <int N, int Depth, int Index, typename B>
+inline void subdivide(const B* q, Subdivision<B, N>& s) {
   using L = Lanes<B>;
   using M = typename L::Mask;
-  const B one(1), zero(0);
-  B variations(0), slope_changes(0);
-  M near_zero = L::abs(q[0]) <= leaves.noise;
-  // The band at the piece's end farthest from 0 bounds it anywhere on the piece.
-  constexpr int kParts = 1 << (kLaneRootDepth - Depth);
-  const B x0 = leaves.lo + leaves.width * B(double(Index) / kParts);
-  const B x1 = leaves.lo + leaves.width * B(double(Index + 1) / kParts);
-  const B far = L::max(L::abs(x0), L::abs(x1));
-  B terms = leaves.abs_p[N];
-  for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, leaves.abs_p[i]);
   using S = typename L::Scalar;
-  const B band = L::max(leaves.noise, B(S(64) * std::numeric_limits<S>::epsilon()) * terms);
-  M in_band = L::abs(q[0]) <= band;
-  M flat = L::none();
-  const B slope_noise = B(2) * leaves.noise;
-  for (int i = 0; i < N; ++i) {
-    variations = variations + L::select(opposite(q[i], q[i + 1]), one, zero);
-    near_zero = near_zero || L::abs(q[i + 1]) <= leaves.noise;
-    in_band = in_band || L::abs(q[i + 1]) <= band;
-    const B d = q[i + 1] - q[i];
-    flat = flat || L::abs(d) <= slope_noise;
-    if (i > 0) slope_changes = slope_changes + L::select(opposite(q[i] - q[i - 1], d), one, zero);
+  const B one(1), zero(0), half(0.5);
+  constexpr int kParts = 1 << (kLaneRootDepth - Depth);
+  // With no coefficient zero, sum sg_i sg_{i+1} = N - 2 V over the signs sg_i = +-1 (exact).
+  B sg[N + 1];
+  B min_abs = L::abs(q[0]);
+  sg[0] = L::sign(q[0]);
+  B pairs0(0), pairs1(0);
+  for (int i = 1; i <= N; ++i) {
+    min_abs = L::min(min_abs, L::abs(q[i]));
+    sg[i] = L::sign(q[i]);
+    if (i % 2)
+      pairs0 = L::fma(sg[i - 1], sg[i], pairs0);
+    else
+      pairs1 = L::fma(sg[i - 1], sg[i], pairs1);
   }
-  const M monotonic = !flat && slope_changes == zero;
-  const M clear = !near_zero && (!in_band || (variations == one && monotonic));
-  const M unsettled = leaves.alive && (!clear || variations > one);
-  const M settled = leaves.alive && !unsettled;
-  constexpr int g = Index << Depth;
-  leaves.single[g] = (settled && variations == one) || (!settled && leaves.single[g]);
-  leaves.left[g] = L::select(settled, q[0], leaves.left[g]);
-  leaves.right[g] = L::select(settled, q[N], leaves.right[g]);
-  leaves.span[g] = L::select(settled, B(double(1 << Depth)), leaves.span[g]);
+  const B pairs = pairs0 + pairs1;
+  const M one_root = pairs == B(S(N - 2));
+  const M many = pairs < B(S(N - 2));
+  const M near_zero = min_abs <= s.noise;
+  M in_band = min_abs <= s.band_max;
+  if (L::any(s.alive && in_band)) {
+    // The band at the piece's end farthest from 0 bounds it anywhere on the piece.
+    const B x0 = s.lo + s.width * B(double(Index) / kParts);
+    const B x1 = s.lo + s.width * B(double(Index + 1) / kParts);
+    const B far = L::max(L::abs(x0), L::abs(x1));
+    B terms = s.abs_p[N];
+    for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, s.abs_p[i]);
+    const B band = L::max(s.noise, s.band_eps * terms);
+    in_band = min_abs <= band;
+  }
+  M monotonic = L::none();
+  if (L::any(s.alive && in_band && one_root && !near_zero)) {
+    // The differences all clear of their rounding and of one sign.
+    const B slope_noise = s.slope_noise;
+    B dmin = q[1] - q[0], dmax = dmin;
+    for (int i = 1; i < N; ++i) {
+      const B d = q[i + 1] - q[i];
+      dmin = L::min(dmin, d);
+      dmax = L::max(dmax, d);
+    }
+    monotonic = dmin > slope_noise || dmax < -slope_noise;
+  }
+  const M clear = !near_zero && (!in_band || (one_root && monotonic));
+  M unsettled = s.alive && (!clear || many);
+  M fresh = s.alive && !unsettled && one_root;
+  if (L::any(fresh)) {
+    // At most N brackets per lane (variation diminishing); more is rounding, for find_roots.
+    const M full = fresh && s.count >= B(S(N));
+    s.unsure = s.unsure || full;
+    fresh = fresh && !full;
+    if (L::any(fresh && s.count == B(S(s.slots)))) ++s.slots;
+    const B x0 = s.lo + s.width * B(double(Index) / kParts);
+    const B x1 = s.lo + s.width * B(double(Index + 1) / kParts);
+    // Start where the control polygon crosses zero (its one sign change): a closer start than
+    // the chord of the end values, most of all on the wide pieces that settle early.
+    B num(0), den(0), at(0);
+    for (int i = 0; i < N; ++i) {
+      const B w = half * (one - sg[i] * sg[i + 1]);  // 1 at the sign change, else 0
+      num = L::fma(w, q[i], num);
+      den = L::fma(w, q[i] - q[i + 1], den);
+      at = L::fma(w, B(S(i)), at);
+    }
+    const B t = (at + num / den) * B(S(1) / S(N));
+    const B start = L::fma(x1 - x0, t, x0);
+    const B x = L::select(start > x0 && start < x1, start, half * (x0 + x1));
+    for (int j = s.slots - 1; j >= 1; --j) {
+      s.a[j] = L::select(fresh, s.a[j - 1], s.a[j]);
+      s.b[j] = L::select(fresh, s.b[j - 1], s.b[j]);
+      s.fa[j] = L::select(fresh, s.fa[j - 1], s.fa[j]);
+      s.x[j] = L::select(fresh, s.x[j - 1], s.x[j]);
+    }
+    s.a[0] = L::select(fresh, x0, s.a[0]);
+    s.b[0] = L::select(fresh, x1, s.b[0]);
+    s.fa[0] = L::select(fresh, q[0], s.fa[0]);
+    s.x[0] = L::select(fresh, x, s.x[0]);
+    s.count = s.count + L::select(fresh, one, zero);
+  }
   if (Depth == 0 || !L::any(unsettled)) {
-    leaves.unsure = leaves.unsure || unsettled;
+    s.unsure = s.unsure || unsettled;
     return;
   }
   if constexpr (Depth > 0) {
-    const M outer = leaves.alive;
-    leaves.alive = unsettled;
-    const B half(0.5);
+    const M outer = s.alive;
+    s.alive = unsettled;
+    // de Casteljau at 1/2 on sums, not averages: level r holds 2^r times the averages, the
+    // same numbers exactly (scaling by powers of two does not round), for one multiply per
+    // coefficient instead of one per sum.
     B t[N + 1], left[N + 1], right[N + 1];
     for (int i = 0; i <= N; ++i) t[i] = q[i];
     left[0] = t[0];
     right[N] = t[N];
+    S scale = 1;
     for (int r = 1; r <= N; ++r) {
-      for (int i = 0; i <= N - r; ++i) t[i] = half * (t[i] + t[i + 1]);
-      left[r] = t[0];
-      right[N - r] = t[N - r];
+      for (int i = 0; i <= N - r; ++i) t[i] = t[i] + t[i + 1];
+      scale *= S(0.5);
+      left[r] = t[0] * B(scale);
+      right[N - r] = t[N - r] * B(scale);
     }
-    subdivide<N, Depth - 1, 2 * Index>(left, leaves);
-    subdivide<N, Depth - 1, 2 * Index + 1>(right, leaves);
-    leaves.alive = outer;
+    subdivide<N, Depth - 1, 2 * Index>(left, s);
+    subdivide<N, Depth - 1, 2 * Index + 1>(right, s);
+    s.alive = outer;
   }
 }
 
-}  // namespace detail
-
-// The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
-// are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
-// all-zero coefficients have no roots.
-template <int N, typename B>
-void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
+// lane_roots in the arithmetic of B, for a caller whose find_roots runs in T: what find_roots
+// decides (trimming, the tangency band, its view of a flat slope) takes T's epsilon, what guards
+// this function's own rounding takes B's.
+template <int N, typename T, typename B>
+void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   static_assert(N >= 1, "degree at least 1");
   using L = Lanes<B>;
   using M = typename L::Mask;
   using S = typename L::Scalar;
   constexpr int W = L::kSize;
-  constexpr int kLeaves = kLaneRootLeaves;
   const S eps = std::numeric_limits<S>::epsilon();
-  const B zero(0), one(1), half(0.5);
+  const S eps_t = std::numeric_limits<T>::epsilon();
+  const B zero(0), one(1);
 
   B cmax(0);
   M finite = !L::none();
@@ -232,7 +287,7 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   for (int i = 0; i <= N; ++i) p[i] = L::select(alive, c[i] * inv, zero);
   M trimming = alive;
   for (int i = N; i >= 1; --i) {
-    trimming = trimming && L::abs(p[i]) < B(S(8) * eps);
+    trimming = trimming && L::abs(p[i]) < B(S(8) * eps_t);
     p[i] = L::select(trimming, zero, p[i]);
   }
   alive = alive && !trimming;  // a nonzero constant has no roots
@@ -270,89 +325,98 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   const B rmax = L::max(one, L::max(L::abs(lo), L::abs(hi)));
   B abs_p[N + 1];
   for (int i = 0; i <= N; ++i) abs_p[i] = L::abs(p[i]);
-  detail::Leaves<B, kLeaves> leaves;
-  leaves.noise = B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale;
-  leaves.lo = lo;
-  leaves.width = width;
-  leaves.abs_p = abs_p;
-  leaves.alive = alive;
-  leaves.unsure = L::none();
-  for (int g = 0; g < kLeaves; ++g) {
-    leaves.single[g] = L::none();
-    leaves.left[g] = leaves.right[g] = zero;
-    leaves.span[g] = zero;
+  detail::Subdivision<B, N> sub;
+  sub.noise = B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale;
+  sub.slope_noise = B(S(32 * (N + 1 + kLaneRootDepth)) * eps_t) * scale;
+  {
+    // Above the band of every piece: the margin covers the rounding of the pieces' ends.
+    const B far = L::max(L::abs(lo), L::abs(hi)) * B(S(1) + S(1) / S(64));
+    B terms = abs_p[N];
+    for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, abs_p[i]);
+    sub.band_max = L::max(sub.noise, B(S(64) * eps_t) * terms);
+    sub.band_eps = B(S(64) * eps_t);
   }
-  detail::subdivide<N, kLaneRootDepth, 0>(top, leaves);
-  const M unsure = leaves.unsure;
+  sub.lo = lo;
+  sub.width = width;
+  sub.abs_p = abs_p;
+  sub.alive = alive;
+  sub.unsure = L::none();
+  for (int j = 0; j < N; ++j) sub.a[j] = sub.b[j] = sub.x[j] = lo, sub.fa[j] = one;
+  sub.count = zero;
+  sub.slots = 0;
+  detail::subdivide<N, kLaneRootDepth, 0>(top, sub);
 
-  // Per lane, the pieces with one root, compacted into brackets.
-  alignas(64) S lo_s[W], width_s[W];
-  L::store(lo, lo_s);
-  L::store(width, width_s);
-  // Masks and end values to memory once, for the per-lane compaction below.
-  alignas(64) bool single_s[kLeaves][W];
+  alignas(64) S count_s[W];
   alignas(64) bool unsure_s[W];
-  alignas(64) S left_s[kLeaves][W], right_s[kLeaves][W], span_s[kLeaves][W];
-  for (int g = 0; g < kLeaves; ++g) {
-    L::store_mask(leaves.single[g], single_s[g]);
-    L::store(leaves.left[g], left_s[g]);
-    L::store(leaves.right[g], right_s[g]);
-    L::store(leaves.span[g], span_s[g]);
-  }
-  L::store_mask(unsure, unsure_s);
-  alignas(64) S ba[N][W], bb[N][W], bfa[N][W], bfb[N][W];
-  alignas(64) bool bactive[N][W];
-  int brackets = 0;
+  L::store(sub.count, count_s);
+  L::store_mask(sub.unsure, unsure_s);
   for (int l = 0; l < W; ++l) {
     out.fallback[l] = unsure_s[l];
-    out.count[l] = 0;
-    if (out.fallback[l]) continue;
-    int n = 0;
-    // A lane's recorded pieces tile [lo, hi]; one that never settled anywhere (no roots: dead
-    // from the start) has none.
-    for (int g = 0, span; g < kLeaves && n < N; g += span) {
-      span = static_cast<int>(span_s[g][l]);
-      if (span <= 0) break;
-      if (!single_s[g][l]) continue;
-      ba[n][l] = lo_s[l] + width_s[l] * (S(g) / S(kLeaves));
-      bb[n][l] = lo_s[l] + width_s[l] * (S(g + span) / S(kLeaves));
-      bfa[n][l] = left_s[g][l];
-      bfb[n][l] = right_s[g][l];
-      ++n;
-    }
-    out.count[l] = n;
-    brackets = n > brackets ? n : brackets;
+    out.count[l] = out.fallback[l] ? 0 : static_cast<int>(count_s[l]);
   }
-  if (brackets == 0) return;
-  B ra[N], rb[N], rfa[N], x[N];
-  M active[N];
-  for (int j = 0; j < brackets; ++j) {
-    for (int l = 0; l < W; ++l) {
-      bactive[j][l] = j < out.count[l];
-      if (!bactive[j][l]) ba[j][l] = bb[j][l] = lo_s[l], bfa[j][l] = bfb[j][l] = S(1);
-    }
-    ra[j] = L::load(ba[j]);
-    rb[j] = L::load(bb[j]);
-    rfa[j] = L::load(bfa[j]);
-    const B rfb = L::load(bfb[j]);
-    active[j] = L::load_mask(bactive[j]);
-    // Regula falsi start: inside the bracket where the end values differ in sign.
-    const B s = ra[j] + (rb[j] - ra[j]) * (rfa[j] / (rfa[j] - rfb));
-    x[j] = L::select(s > ra[j] && s < rb[j], s, half * (ra[j] + rb[j]));
-  }
-  B dp[N];
-  for (int i = 0; i < N; ++i) dp[i] = p[i + 1] * B(S(i + 1));
+  if (sub.slots == 0) return;
   // A Newton step of size dx leaves an error of about C dx^2: stopping once dx is below
   // sqrt(eps) / 16 returns roots accurate to rounding for all but clustered roots (whose accuracy
   // rounding limits anyway); the candidate polish on (a, b) follows regardless.
-  const B tol = B(std::sqrt(eps) * S(0.0625)) * rmax;
-  detail::lockstep_newton<N, N>(p, dp, ra, rb, rfa, active, brackets, tol, x);
-  for (int j = 0; j < brackets; ++j) {
-    alignas(64) S xs[W];
-    L::store(x[j], xs);
-    for (int l = 0; l < W; ++l)
-      if (j < out.count[l]) out.roots[l][j] = xs[l];
+  if constexpr (std::is_same<S, float>::value) {
+    // Float lanes refine in double: a float Horner sum is noise over a band as wide as 1e-4
+    // around the roots of flat polynomials (det T(v)), where the steps of float Newton wander
+    // and the candidate polish may then miss the root.
+    using D = typename L::Wide;
+    using LD = Lanes<D>;
+    constexpr int WD = LD::kSize;
+    alignas(64) float pf[N + 1][W], af[N][W], bf[N][W], faf[N][W], xf[N][W], cf[W], rf[W];
+    for (int i = 0; i <= N; ++i) L::store(p[i], pf[i]);
+    for (int j = 0; j < sub.slots; ++j) {
+      L::store(sub.a[j], af[j]);
+      L::store(sub.b[j], bf[j]);
+      L::store(sub.fa[j], faf[j]);
+      L::store(sub.x[j], xf[j]);
+    }
+    L::store(sub.count, cf);
+    L::store(rmax, rf);
+    const double eps_d = std::numeric_limits<double>::epsilon();
+    for (int l0 = 0; l0 < W; l0 += WD) {
+      D pd[N + 1], dpd[N], ad[N], bd[N], fad[N], xd[N];
+      for (int i = 0; i <= N; ++i) pd[i] = LD::load(pf[i] + l0);
+      for (int i = 0; i < N; ++i) dpd[i] = pd[i + 1] * D(double(i + 1));
+      for (int j = 0; j < sub.slots; ++j) {
+        ad[j] = LD::load(af[j] + l0);
+        bd[j] = LD::load(bf[j] + l0);
+        fad[j] = LD::load(faf[j] + l0);
+        xd[j] = LD::load(xf[j] + l0);
+      }
+      const D tol_d = D(std::sqrt(eps_d) * 0.0625) * LD::load(rf + l0);
+      detail::lockstep_newton<N, N>(pd, dpd, ad, bd, fad, LD::load(cf + l0), sub.slots, tol_d, xd);
+      for (int j = 0; j < sub.slots; ++j) {
+        alignas(64) double xs[WD];
+        LD::store(xd[j], xs);
+        for (int l = 0; l < WD; ++l)
+          if (j < out.count[l0 + l]) out.roots[l0 + l][out.count[l0 + l] - 1 - j] = float(xs[l]);
+      }
+    }
+  } else {
+    B dp[N];
+    for (int i = 0; i < N; ++i) dp[i] = p[i + 1] * B(S(i + 1));
+    const B tol = B(std::sqrt(eps) * S(0.0625)) * rmax;
+    detail::lockstep_newton<N, N>(p, dp, sub.a, sub.b, sub.fa, sub.count, sub.slots, tol, sub.x);
+    for (int j = 0; j < sub.slots; ++j) {
+      alignas(64) S xs[W];
+      L::store(sub.x[j], xs);
+      for (int l = 0; l < W; ++l)
+        if (j < out.count[l]) out.roots[l][out.count[l] - 1 - j] = xs[l];
+    }
   }
+}
+
+}  // namespace detail
+
+// The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
+// are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
+// all-zero coefficients have no roots.
+template <int N, typename B>
+void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
+  detail::lane_roots_as<N, typename Lanes<B>::Scalar>(c, lo, hi, out);
 }
 
 }  // namespace specpoly::simd

@@ -17,8 +17,13 @@ template <typename B, typename = void>
 struct Lanes {
   using Scalar = B;
   using Mask = bool;
+  using Wide = double;  // lanes of double precision, as many or twice as many per value
   static constexpr int kSize = 1;
-  static B load(const Scalar* p) { return *p; }
+  // U may be narrower than Scalar (float into double lanes): the load converts.
+  template <typename U>
+  static B load(const U* p) {
+    return B(*p);
+  }
   static Mask load_mask(const bool* p) { return *p; }
   static void store_mask(Mask m, bool* p) { *p = m; }
   static void store(B v, Scalar* p) { *p = v; }
@@ -31,6 +36,7 @@ struct Lanes {
   static B max(B a, B b) { return a > b ? a : b; }
   static B fma(B a, B b, B c) { return a * b + c; }
   static B newton_step(B f, B df) { return f / df; }
+  static B sign(B v) { return std::copysign(B(1), v); }
   static Scalar lane(B v, int) { return v; }
   static bool lane(Mask m, int) { return m; }
   static Mask none() { return false; }
@@ -40,8 +46,12 @@ template <typename B>
 struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   using Scalar = typename B::value_type;
   using Mask = typename B::batch_bool_type;
+  using Wide = xsimd::batch<double, typename B::arch_type>;
   static constexpr int kSize = static_cast<int>(B::size);
-  static B load(const Scalar* p) { return B::load_unaligned(p); }
+  template <typename U>
+  static B load(const U* p) {
+    return B::load_unaligned(p);
+  }
   static Mask load_mask(const bool* p) { return Mask::load_unaligned(p); }
   static void store_mask(Mask m, bool* p) { m.store_unaligned(p); }
   static void store(B v, Scalar* p) { v.store_unaligned(p); }
@@ -66,6 +76,8 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
       return f / df;
     }
   }
+  // +-1 with the sign bit of v (zeros included): bit operations only.
+  static B sign(B v) { return xsimd::copysign(B(1), v); }
   static Scalar lane(B v, int i) {
     alignas(64) Scalar tmp[kSize];
     v.store_aligned(tmp);
