@@ -3,11 +3,11 @@
 //
 // Isolation by Bernstein subdivision. On [lo, hi] the polynomial is converted once to Bernstein
 // form, then split at midpoints by de Casteljau's algorithm (averages only: stable, and the same
-// operations in every lane) into kLeaves equal pieces. On a piece, the number of sign variations
-// V of its Bernstein coefficients bounds the number of roots there and has its parity (Descartes'
-// rule for the Bernstein basis): V = 0 means no root, V = 1 exactly one, and its end values
-// (the first and last coefficients) then differ in sign. Each such root is refined by safeguarded
-// Newton steps on the monomial form, all roots of all lanes in lockstep.
+// operations in every lane) into up to 2^kLaneRootDepth equal pieces. On a piece, the number of
+// sign variations V of its Bernstein coefficients bounds the number of roots there and has its
+// parity (Descartes' rule for the Bernstein basis): V = 0 means no root, V = 1 exactly one, and its
+// end values (the first and last coefficients) then differ in sign. Each such root is refined by
+// safeguarded Newton steps on the monomial form, all roots of all lanes in lockstep.
 //
 // A lane where some piece has V >= 2, a coefficient within rounding of zero (a root at a piece
 // end, a close pair, a polynomial that is rounding noise), or room for an extremum inside
@@ -26,10 +26,14 @@
 
 namespace specpoly::simd {
 
-// Depth of the midpoint subdivision: 2^4 pieces of [lo, hi]. Finer pieces separate closer roots
-// (fewer fallback lanes) at 2^depth (N + 1) N / 2 averages per batch.
-inline constexpr int kLaneRootDepth = 4;
-inline constexpr int kLaneRootLeaves = 1 << kLaneRootDepth;
+// Depth of the midpoint subdivision: at most 2^depth pieces of [lo, hi], split only where some
+// lane is unsettled. Finer pieces separate closer roots (fewer fallback lanes, each of which costs
+// find_roots about half a batch of lanes here). In double, 2^5 pieces leave 3.0% of det R(v)'s
+// lanes to find_roots (2^4: 5.7%, 2^6: 1.6%, for a few % more here per level, but deeper levels
+// make GCC misjudge find_roots' bounds where both are inlined); in float, rounding noise blocks
+// settling below 2^4 pieces anyway, and deeper levels only cost.
+template <typename S>
+inline constexpr int kLaneRootDepth = std::numeric_limits<S>::digits > 24 ? 5 : 4;
 
 template <typename B, int N>
 struct LaneRootsOut {
@@ -64,38 +68,51 @@ struct ToBernstein {
   }
 };
 
+// c[0] + ... + c[D] x^D as E(x^2) + x O(x^2): two independent multiply-add chains of half the
+// length, for the latency-bound Newton steps below (Horner's one chain is N deep).
+template <int D, typename B>
+inline B eval_split(const B* c, B x, B x2) {
+  using L = Lanes<B>;
+  if constexpr (D == 0) {
+    return c[0];
+  } else {
+    constexpr int kEven = D - D % 2, kOdd = D - 1 + D % 2;  // the highest even, odd index
+    B e = c[kEven], o = c[kOdd];
+    for (int i = kEven - 2; i >= 0; i -= 2) e = L::fma(e, x2, c[i]);
+    for (int i = kOdd - 2; i >= 1; i -= 2) o = L::fma(o, x2, c[i]);
+    return L::fma(o, x, e);
+  }
+}
+
 // Root in each bracket [a[j], b[j]] (j < slots; lane l holds count[l] of them, each with a sign
 // change: fa[j] is p at a[j]) of p (degree N, derivative dp), all brackets and lanes advancing
-// together; x holds the starts on entry and the roots on return. Each step evaluates the brackets
-// some lane still refines, with the Horner recurrences interleaved: independent multiply-add
-// chains keep both FMA ports busy.
+// together; x holds the starts on entry and the roots on return. Each step evaluates only the
+// brackets that some lane still refines.
 template <int N, int kMax, typename B>
 inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa, B count, int slots,
-                            B tol, B* x) {
+                            B tol, B fine, B* x) {
   using L = Lanes<B>;
   using M = typename L::Mask;
   using S = typename L::Scalar;
   constexpr int kMaxIter = std::numeric_limits<S>::digits > 24 ? 64 : 40;
   const B half(0.5), zero(0), two(2);
   B step_old[kMax], step[kMax];
-  M done[kMax], rising[kMax];
+  M done[kMax], rising[kMax], newton[kMax];
   int open[kMax], n_open = 0;
   for (int j = 0; j < slots; ++j) {
     step_old[j] = step[j] = b[j] - a[j];
     done[j] = !(B(S(j)) < count);
     rising[j] = fa[j] < zero;
+    newton[j] = L::none();
     if (!L::all(done[j])) open[n_open++] = j;
   }
   for (int it = 0; it < kMaxIter && n_open > 0; ++it) {
     B f[kMax], df[kMax];
     for (int k = 0; k < n_open; ++k) {
-      f[k] = p[N];
-      df[k] = dp[N - 1];
+      const B xk = x[open[k]], x2 = xk * xk;
+      f[k] = eval_split<N>(p, xk, x2);
+      df[k] = eval_split<N - 1>(dp, xk, x2);
     }
-    for (int i = N - 1; i >= 0; --i)
-      for (int k = 0; k < n_open; ++k) f[k] = L::fma(f[k], x[open[k]], p[i]);
-    for (int i = N - 2; i >= 0; --i)
-      for (int k = 0; k < n_open; ++k) df[k] = L::fma(df[k], x[open[k]], dp[i]);
     int still = 0;
     for (int k = 0; k < n_open; ++k) {
       const int j = open[k];
@@ -107,9 +124,14 @@ inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa, B 
       B xn = xj - dx;
       const B adx = L::abs(dx);
       // Converged: the step is within tolerance (a step that lands just outside the bracket is
-      // clamped back into it), or p is exactly zero.
+      // clamped back into it), or p is exactly zero, or two Newton steps in a row show the
+      // quadratic convergence that leaves an error of C dx^2 after this one: with C estimated
+      // as |dx| / dx_prev^2, below `fine` (saves the confirming step).
       const M exact = f[k] == zero;
-      const M converged = adx <= tol || exact;
+      const B prev = L::abs(step[j]);
+      const M quadratic =
+          newton[j] && adx * B(8) <= prev && adx * adx * adx <= fine * (prev * prev);
+      const M converged = adx <= tol || exact || quadratic;
       const B clamped = L::min(L::max(xn, a[j]), b[j]);
       // The negated comparison also catches zero slopes and NaN steps.
       const M bad = !(xn > a[j] && xn < b[j]) || adx * two > L::abs(step_old[j]);
@@ -120,6 +142,7 @@ inline void lockstep_newton(const B* p, const B* dp, B* a, B* b, const B* fa, B 
       const B result = L::select(exact, xj, L::select(converged, clamped, mid));
       step_old[j] = step[j];
       step[j] = L::select(bad, xj - xn, dx);
+      newton[j] = !bad;
       x[j] = L::select(done[j], xj, L::select(finish, result, xn));
       done[j] = done[j] || finish;
       if (!L::all(done[j])) open[still++] = j;
@@ -157,7 +180,7 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
   using M = typename L::Mask;
   using S = typename L::Scalar;
   const B one(1), zero(0), half(0.5);
-  constexpr int kParts = 1 << (kLaneRootDepth - Depth);
+  constexpr int kParts = 1 << (kLaneRootDepth<S> - Depth);
   // With no coefficient zero, sum sg_i sg_{i+1} = N - 2 V over the signs sg_i = +-1 (exact).
   B sg[N + 1];
   B min_abs = L::abs(q[0]);
@@ -326,8 +349,8 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   B abs_p[N + 1];
   for (int i = 0; i <= N; ++i) abs_p[i] = L::abs(p[i]);
   detail::Subdivision<B, N> sub;
-  sub.noise = B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale;
-  sub.slope_noise = B(S(32 * (N + 1 + kLaneRootDepth)) * eps_t) * scale;
+  sub.noise = B(S(16 * (N + 1 + kLaneRootDepth<S>)) * eps) * scale;
+  sub.slope_noise = B(S(32 * (N + 1 + kLaneRootDepth<S>)) * eps_t) * scale;
   {
     // Above the band of every piece: the margin covers the rounding of the pieces' ends.
     const B far = L::max(L::abs(lo), L::abs(hi)) * B(S(1) + S(1) / S(64));
@@ -344,7 +367,7 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   for (int j = 0; j < N; ++j) sub.a[j] = sub.b[j] = sub.x[j] = lo, sub.fa[j] = one;
   sub.count = zero;
   sub.slots = 0;
-  detail::subdivide<N, kLaneRootDepth, 0>(top, sub);
+  detail::subdivide<N, kLaneRootDepth<S>, 0>(top, sub);
 
   alignas(64) S count_s[W];
   alignas(64) bool unsure_s[W];
@@ -386,8 +409,10 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
         fad[j] = LD::load(faf[j] + l0);
         xd[j] = LD::load(xf[j] + l0);
       }
-      const D tol_d = D(std::sqrt(eps_d) * 0.0625) * LD::load(rf + l0);
-      detail::lockstep_newton<N, N>(pd, dpd, ad, bd, fad, LD::load(cf + l0), sub.slots, tol_d, xd);
+      const D rmax_d = LD::load(rf + l0);
+      detail::lockstep_newton<N, N>(pd, dpd, ad, bd, fad, LD::load(cf + l0), sub.slots,
+                                    D(std::sqrt(eps_d) * 0.0625) * rmax_d, D(16 * eps_d) * rmax_d,
+                                    xd);
       for (int j = 0; j < sub.slots; ++j) {
         alignas(64) double xs[WD];
         LD::store(xd[j], xs);
@@ -399,7 +424,8 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
     B dp[N];
     for (int i = 0; i < N; ++i) dp[i] = p[i + 1] * B(S(i + 1));
     const B tol = B(std::sqrt(eps) * S(0.0625)) * rmax;
-    detail::lockstep_newton<N, N>(p, dp, sub.a, sub.b, sub.fa, sub.count, sub.slots, tol, sub.x);
+    detail::lockstep_newton<N, N>(p, dp, sub.a, sub.b, sub.fa, sub.count, sub.slots, tol,
+                                  B(S(16) * eps) * rmax, sub.x);
     for (int j = 0; j < sub.slots; ++j) {
       alignas(64) S xs[W];
       L::store(sub.x[j], xs);
