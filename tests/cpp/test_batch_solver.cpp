@@ -231,4 +231,57 @@ TEST(LaneRoots, MatchesFindRootsPerLane) {
   EXPECT_GT(compared, 1000);
 }
 
+// A lane's roots, count and fallback flag are a function of its own polynomial: the same bits
+// whichever lane it sits in and whatever its neighbours need (more brackets, deeper pieces, more
+// Newton steps, find_roots). (Float lanes: test_batch.py's batch-independence test.)
+template <typename S>
+void expect_lanes_independent() {
+  constexpr int N = 8;
+  using B = xsimd::batch<S, xsimd::default_arch>;
+  constexpr int W = simd::Lanes<B>::kSize;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
+  auto solve = [](const S(*c)[N + 1], simd::LaneRootsOut<B, N>& out) {
+    B cb[N + 1];
+    for (int k = 0; k <= N; ++k) {
+      alignas(64) S tmp[W];
+      for (int l = 0; l < W; ++l) tmp[l] = c[l][k];
+      cb[k] = B::load_aligned(tmp);
+    }
+    simd::lane_roots<N>(cb, B(S(-0.01)), B(S(1.01)), out);
+  };
+  for (int trial = 0; trial < 500; ++trial) {
+    S c[W][N + 1];
+    for (int l = 0; l < W; ++l) {
+      // Planted roots (some close pairs) or random coefficients: lanes of different needs.
+      double p[N + 1] = {1};
+      for (int i = 0; i < N; ++i) {
+        const double r = (l + trial) % 3 == 0 ? 0.5 + 1e-3 * i : 2.4 * unit(rng) - 0.7;
+        for (int k = i + 1; k >= 1; --k) p[k] = p[k - 1] - r * p[k];
+        p[0] = -r * p[0];
+      }
+      for (int k = 0; k <= N; ++k) c[l][k] = S((l + trial) % 2 ? sym(rng) : p[k]);
+    }
+    simd::LaneRootsOut<B, N> together;
+    solve(c, together);
+    for (int l = 0; l < W; ++l) {
+      // Lane l's polynomial at lane (l + 1) % W, next to copies of a fixed neighbour.
+      S moved[W][N + 1];
+      for (int m = 0; m < W; ++m)
+        for (int k = 0; k <= N; ++k) moved[m][k] = k == m % (N + 1) ? S(1) : S(0.25);
+      const int at = (l + 1) % W;
+      for (int k = 0; k <= N; ++k) moved[at][k] = c[l][k];
+      simd::LaneRootsOut<B, N> alone;
+      solve(moved, alone);
+      ASSERT_EQ(alone.fallback[at], together.fallback[l]) << "trial " << trial << " lane " << l;
+      if (together.fallback[l]) continue;
+      ASSERT_EQ(alone.count[at], together.count[l]) << "trial " << trial << " lane " << l;
+      for (int i = 0; i < together.count[l]; ++i)
+        EXPECT_EQ(alone.roots[at][i], together.roots[l][i]) << "trial " << trial << " lane " << l;
+    }
+  }
+}
+
+TEST(LaneRoots, LaneAnswersDoNotDependOnTheBatch) { expect_lanes_independent<double>(); }
+
 }  // namespace
