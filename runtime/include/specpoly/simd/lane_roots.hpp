@@ -159,8 +159,7 @@ template <typename B, int N>
 struct Subdivision {
   typename Lanes<B>::Mask unsure, alive;
   B noise;        // rounding of a coefficient
-  B slope_noise;  // differences of coefficients this small may be a flat p to find_roots
-  B band_eps;     // 64 eps of find_roots' precision
+  B slope_noise;  // rounding of a difference of coefficients
   B band_max;     // the tangency band (below) at the end of [lo, hi] farthest from 0, and more
   B lo, width;
   const B* abs_p;  // |p_i|: find_roots' tangency band is 64 eps sum |p_i| |x|^i
@@ -206,7 +205,7 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
     const B far = L::max(L::abs(x0), L::abs(x1));
     B terms = s.abs_p[N];
     for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, s.abs_p[i]);
-    const B band = L::max(s.noise, s.band_eps * terms);
+    const B band = L::max(s.noise, B(S(64) * std::numeric_limits<S>::epsilon()) * terms);
     in_band = min_abs <= band;
   }
   M monotonic = L::none();
@@ -283,18 +282,19 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
   }
 }
 
-// lane_roots in the arithmetic of B, for a caller whose find_roots runs in T: what find_roots
-// decides (trimming, the tangency band, its view of a flat slope) takes T's epsilon, what guards
-// this function's own rounding takes B's.
-template <int N, typename T, typename B>
-void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
+}  // namespace detail
+
+// The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
+// are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
+// all-zero coefficients have no roots.
+template <int N, typename B>
+void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   static_assert(N >= 1, "degree at least 1");
   using L = Lanes<B>;
   using M = typename L::Mask;
   using S = typename L::Scalar;
   constexpr int W = L::kSize;
   const S eps = std::numeric_limits<S>::epsilon();
-  const S eps_t = std::numeric_limits<T>::epsilon();
   const B zero(0), one(1);
 
   B cmax(0);
@@ -310,7 +310,7 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   for (int i = 0; i <= N; ++i) p[i] = L::select(alive, c[i] * inv, zero);
   M trimming = alive;
   for (int i = N; i >= 1; --i) {
-    trimming = trimming && L::abs(p[i]) < B(S(8) * eps_t);
+    trimming = trimming && L::abs(p[i]) < B(S(8) * eps);
     p[i] = L::select(trimming, zero, p[i]);
   }
   alive = alive && !trimming;  // a nonzero constant has no roots
@@ -350,14 +350,13 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   for (int i = 0; i <= N; ++i) abs_p[i] = L::abs(p[i]);
   detail::Subdivision<B, N> sub;
   sub.noise = B(S(16 * (N + 1 + kLaneRootDepth<S>)) * eps) * scale;
-  sub.slope_noise = B(S(32 * (N + 1 + kLaneRootDepth<S>)) * eps_t) * scale;
+  sub.slope_noise = B(2) * sub.noise;
   {
     // Above the band of every piece: the margin covers the rounding of the pieces' ends.
     const B far = L::max(L::abs(lo), L::abs(hi)) * B(S(1) + S(1) / S(64));
     B terms = abs_p[N];
     for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, abs_p[i]);
-    sub.band_max = L::max(sub.noise, B(S(64) * eps_t) * terms);
-    sub.band_eps = B(S(64) * eps_t);
+    sub.band_max = L::max(sub.noise, B(S(64) * eps) * terms);
   }
   sub.lo = lo;
   sub.width = width;
@@ -433,16 +432,6 @@ void lane_roots_as(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
         if (j < out.count[l]) out.roots[l][out.count[l] - 1 - j] = xs[l];
     }
   }
-}
-
-}  // namespace detail
-
-// The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
-// are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
-// all-zero coefficients have no roots.
-template <int N, typename B>
-void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
-  detail::lane_roots_as<N, typename Lanes<B>::Scalar>(c, lo, hi, out);
 }
 
 }  // namespace specpoly::simd
