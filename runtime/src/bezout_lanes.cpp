@@ -134,7 +134,25 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       V pivot_row[kMaxOrder];
       for (int j = k + 1; j < n; ++j) pivot_row[j] = row[k][j];
       const V inverse = Scalar(1) / pivot;
-      for (int i = k + 1; i < n; ++i) {
+      // Four rows per pass over the pivot row: its loads and the loop's overhead are shared, and
+      // every entry is updated by the same operation as one row at a time.
+      int i = k + 1;
+      for (; i + 4 <= n; i += 4) {
+        V* r0 = row[i];
+        V* r1 = row[i + 1];
+        V* r2 = row[i + 2];
+        V* r3 = row[i + 3];
+        const V f0 = r0[k] * inverse, f1 = r1[k] * inverse, f2 = r2[k] * inverse,
+                f3 = r3[k] * inverse;
+        for (int j = k + 1; j < n; ++j) {
+          const V p = pivot_row[j];
+          r0[j] -= f0 * p;
+          r1[j] -= f1 * p;
+          r2[j] -= f2 * p;
+          r3[j] -= f3 * p;
+        }
+      }
+      for (; i < n; ++i) {
         V* r = row[i];
         const V f = r[k] * inverse;
         for (int j = k + 1; j < n; ++j) r[j] -= f * pivot_row[j];
