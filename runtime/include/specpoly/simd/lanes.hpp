@@ -62,8 +62,10 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   static B sqrt(B v) { return xsimd::sqrt(v); }
   static B min(B a, B b) { return xsimd::min(a, b); }
   static B max(B a, B b) { return xsimd::max(a, b); }
-  // A fused multiply-add where the architecture has one (the root stage's Horner steps; the
-  // generated kernels are compiled without contraction, to round as the scalar path does).
+  // A fused multiply-add where xsimd provides one (the root stage's Horner steps): FMA3 on AVX2.
+  // xsimd 8.1 has no AVX-512 kernel for it, and the per-architecture units are compiled without
+  // contraction (the generated kernels must round as the scalar path does), so on AVX-512 this
+  // is a multiply and an add.
   static B fma(B a, B b, B c) { return xsimd::fma(a, b, c); }
   // f / df for a Newton step, which tolerates a relative error far above rounding: AVX-512's
   // 14-bit reciprocal estimate with one Newton-Raphson refinement (28 bits) costs a few cycles of
