@@ -302,6 +302,9 @@ def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[st
                         "recall": recall,
                         "invalid_paths": invalid,
                         "phases": timed["phases"],
+                        "scalar_fallbacks": timed["scalar_fallbacks"]
+                        if path == "batched"
+                        else None,
                     }
                 )
     return rows
@@ -314,8 +317,12 @@ def compare_rows(rows: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]
         phases += [p for p in r["phases"] if p not in phases]
     header = ["path", "lanes", "precision", "threads", "µs / tuple", "tuples / s", "% of peak"]
     header += ["speed-up", "recall", "invalid", *phases]
+    batched = any(r.get("scalar_fallbacks") for r in rows)
+    if batched:
+        header += ["scalar roots %", "scalar validation %"]
     out = []
     for r in rows:
+        fallbacks = r.get("scalar_fallbacks")
         out.append(
             [
                 r["path"],
@@ -329,6 +336,16 @@ def compare_rows(rows: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]
                 f"{r['recall']:.4f}",
                 str(r["invalid_paths"]),
                 *(f"{r['phases'][p]:.3f}" if p in r["phases"] else "-" for p in phases),
+                *(
+                    [
+                        f"{100 * fallbacks['roots']:.1f}" if fallbacks else "-",
+                        f"{100 * (fallbacks['validation'] + fallbacks['reduced']):.1f}"
+                        if fallbacks
+                        else "-",
+                    ]
+                    if batched
+                    else []
+                ),
             ]
         )
     return header, out
@@ -455,12 +472,17 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
         "## Scalar and batched, float and double, one and two threads",
         "",
         f"Each chain's rows were measured side by side in one run on the same planted tuples, "
-        f"with the batch API's clock (wall time of whole `solve_batch` calls over all threads, "
-        f"median of the repeats). `scalar` is the scalar solver tuple by tuple; `batched` runs "
-        f"the generated kernels with SIMD batches as `Scalar` ({rt.batch_arch()} here: "
-        f"{lanes_d} doubles or {lanes_f} floats per lane group, chosen at run time), the roots "
-        "of det R(v) by lockstep Bernstein subdivision, then the scalar polish and physics check "
-        "per tuple. Phases are thread-µs per tuple (batched only). `speed-up` is against the "
+        f"with the batch API's clock (wall time of whole `solve_batch_paths` calls over all "
+        f"threads, flat answers, median of the repeats). `scalar` is the scalar solver tuple by "
+        f"tuple; `batched` runs every stage in SIMD lanes ({rt.batch_arch()} here: "
+        f"{lanes_d} doubles or {lanes_f} floats per lane group, chosen at run time): the "
+        "geometry normalisation (`pack`, in double lanes), the generated kernels with SIMD "
+        "batches as `Scalar`, the roots of det R(v) by lockstep Bernstein subdivision "
+        "(`roots`), and the u-roots, Newton polish and double-precision physics check of every "
+        "candidate, packed densely across tuples (`validation`, with the per-tuple path lists "
+        "and statistics). `scalar roots %` and `scalar validation %` are the tuples that took "
+        "the scalar `find_roots` or the scalar validation for their special cases. Phases are "
+        "thread-µs per tuple (batched only). `speed-up` is against the "
         "scalar solver on one thread in the same precision. `% of peak` is the generated "
         "kernels' flops per tuple (the `flops` column above) at the row's rate, against the "
         f"peak of its threads' cores: cores x {FMA_UNITS} FMA units (assumed: two on this "
@@ -561,24 +583,25 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
     lines += [
         "",
         "The stage clocks read the clock once per chunk of 32 tuples per stage (a few ns per "
-        "tuple). What they show: the generated kernels (coefficients, Bézout, determinant) "
-        "shrink with the lane count, as branch-free code should, to a few percent of a tuple. "
-        "The root stage (Bernstein conversion, de Casteljau subdivision into up to 16 pieces, "
-        "sign-variation tests, lockstep Newton on the isolated brackets) costs a fraction of "
-        "the scalar recursive isolation; the lanes it cannot settle (a close pair, a root at a "
-        "piece end, a coefficient within rounding of zero or within find_roots' tangency band) "
-        "run find_roots inside the same stage: about 4% of R and 5% of T tuples in double, but "
-        "8% of R and 30% of T tuples in float, whose determinants sit close to their rounding "
-        "noise (find_roots' tangency band is 64 eps of the term size, and a piece that may "
-        "hold an extremum inside it must go to find_roots), which is why float T gains "
-        "least. What remains is per tuple and scalar: `pack` (normalising the geometry, the "
-        "gauge axis) and `validation` (the u-roots of a at each v, the Newton polish on (a, b), "
-        "the double-precision physics check, the path list and its allocations): half of a "
-        "batched R or T tuple, and the same in float as in double (float polishes with 4 "
-        "Newton steps instead of 2), so float is no faster than double overall. Vectorising "
-        "the candidate polish and packing is the next step toward the peak. Multi-vertex "
-        "chains run the scalar bisection solver tuple by tuple, spread over the threads (its "
-        "determinant scan already runs pieces in SIMD lanes).",
+        "tuple). Every stage of an R or T tuple now runs in SIMD lanes, so the time is spread "
+        "thin: the generated kernels (coefficients, Bézout, determinant) are a tenth of an R "
+        "tuple and a third of a T tuple, and run near the throughput of the instructions they "
+        "compile to (multiplies and adds, no FMA: the lanes must round as the scalar path does); "
+        "the root stage's Bernstein subdivision and lockstep Newton about a quarter; validation "
+        "(quadratic u-roots, 2-step polish, physics check in double lanes: about 1.6 v-roots, "
+        "3 seeds and 1.2 converged candidates per tuple, whose gathers from the tuples' lanes "
+        "cost as much as their arithmetic, and the per-tuple path lists) about 40%; packing a "
+        "tenth. The root stage hands lanes it cannot settle (a close pair, a root at a piece "
+        "end, a coefficient within rounding of zero or within find_roots' tangency band) to "
+        "the scalar find_roots (`scalar roots %`); in float that is a quarter of T tuples, "
+        "whose degree-12 determinants sit close to float's rounding noise, which is why float "
+        "T is slower than double. Float gains little elsewhere either: its pack and physics "
+        "check run in double, its kernels are a small share, and its polish takes 4 Newton "
+        "steps instead of 2. Multi-vertex chains run the scalar bisection solver tuple by "
+        "tuple, spread over the threads; its determinant scan (about 85% of its root phase, "
+        "LU factorisations of R(v) for 8 pieces at a time in SIMD lanes, about 100 per RR "
+        "tuple, 72% of them the initial scan) is what RR would have to shed to approach its "
+        "target.",
     ]
     return lines
 
