@@ -333,6 +333,9 @@ BatchPaths solve_typed(const std::vector<Query>& queries, const Options& options
     BatchPaths& p = pieces[task];
     p.offsets.reserve(end - begin + 1);
     p.stats.reserve(end - begin);
+    // About one path per tuple (planted R and T: 1.03-1.08); room for two avoids regrowth.
+    p.residuals.reserve(2 * (end - begin));
+    p.vertices.reserve(2 * (end - begin) * size_t(length));
     p.offsets.push_back(0);
     return p;
   };

@@ -38,6 +38,7 @@ typename simd::Lanes<S>::Mask parallel_normals(const Vec3<S>* n) {
     const Vec3<S>& b = n[(i + 1) % 3];
     const Vec3<S> c = cross(a, b);
     all = all && dot(a, b) > S(0) && !(dot(c, c) > S(1e-24) * dot(a, a) * dot(b, b));
+    if (!simd::Lanes<S>::any(all)) break;  // the usual case: the first pair already differs
   }
   return all;
 }
