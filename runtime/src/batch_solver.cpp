@@ -311,24 +311,24 @@ BatchPaths join(std::vector<BatchPaths>& pieces, int length) {
 }
 
 template <typename Scalar>
-BatchPaths solve_typed(const std::vector<Query>& queries, const Options& options,
+BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
                        const BatchOptions& batch, BatchTimes* times) {
-  if (queries.empty()) {
+  if (n == 0) {
     BatchPaths none;
     none.offsets.push_back(0);
     return none;
   }
   const std::string& chain = queries[0].chain;
-  for (const Query& q : queries)
-    if (q.chain != chain) throw QueryError("chain: a batch holds one chain type");
+  for (size_t i = 1; i < n; ++i)
+    if (queries[i].chain != chain) throw QueryError("chain: a batch holds one chain type");
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(chain);
   const int length = static_cast<int>(chain.size());
   // arch "none": the scalar solver tuple by tuple (over threads), the baseline of the lanes.
   const bool expand = kernels && kernels->determinant && batch.arch != "none" &&
                       (options.solver == Solver::kAuto || options.solver == Solver::kExpand);
-  const size_t grain = task_grain(queries.size(), batch.batch, batch.threads);
+  const size_t grain = task_grain(n, batch.batch, batch.threads);
   // One piece per task, each sized for its tuples, joined in order at the end.
-  std::vector<BatchPaths> pieces((queries.size() + grain - 1) / grain);
+  std::vector<BatchPaths> pieces((n + grain - 1) / grain);
   auto piece = [&](size_t task, size_t begin, size_t end) -> BatchPaths& {
     BatchPaths& p = pieces[task];
     p.offsets.reserve(end - begin + 1);
@@ -341,7 +341,7 @@ BatchPaths solve_typed(const std::vector<Query>& queries, const Options& options
   };
   if (!expand) {
     // Tuple by tuple (bisection, QZ, or a chain without unrolled kernels), still over threads.
-    parallel_tasks(queries.size(), grain, batch.threads,
+    parallel_tasks(n, grain, batch.threads,
                    [&](size_t task, size_t begin, size_t end) {
                      BatchPaths& out = piece(task, begin, end);
                      for (size_t i = begin; i < end; ++i)
@@ -354,13 +354,13 @@ BatchPaths solve_typed(const std::vector<Query>& queries, const Options& options
   const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
   const ChunkSolver<Scalar> solver(stages, chain_index(chain), kernels, options);
   tbb::combinable<BatchTimes> spent;
-  parallel_tasks(queries.size(), grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
+  parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
     BatchPaths& out = piece(task, begin, end);
     Work<Scalar>& w = thread_work<Scalar>(stages.lanes);
     w.times = BatchTimes{};
     for (size_t i = begin; i < end; i += kChunk) {
       const int count = static_cast<int>(std::min(end - i, size_t(kChunk)));
-      solver.solve(queries.data() + i, count, out, w, times != nullptr);
+      solver.solve(queries + i, count, out, w, times != nullptr);
     }
     add_times(spent.local(), w.times);
   });
@@ -383,10 +383,16 @@ Result BatchPaths::result(size_t tuple) const {
   return r;
 }
 
+BatchPaths solve_batch_paths(const Query* queries, size_t count, Precision precision,
+                             const Options& options, const BatchOptions& batch, BatchTimes* times) {
+  return precision == Precision::kFloat
+             ? solve_typed<float>(queries, count, options, batch, times)
+             : solve_typed<double>(queries, count, options, batch, times);
+}
+
 BatchPaths solve_batch_paths(const std::vector<Query>& queries, Precision precision,
                              const Options& options, const BatchOptions& batch, BatchTimes* times) {
-  return precision == Precision::kFloat ? solve_typed<float>(queries, options, batch, times)
-                                        : solve_typed<double>(queries, options, batch, times);
+  return solve_batch_paths(queries.data(), queries.size(), precision, options, batch, times);
 }
 
 std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision precision,

@@ -44,6 +44,10 @@ struct BatchPaths {
 BatchPaths solve_batch_paths(const std::vector<Query>& queries, Precision precision,
                              const Options& options = {}, const BatchOptions& batch = {},
                              BatchTimes* times = nullptr);
+// The first `count` of an array of queries (a caller's reused buffer).
+BatchPaths solve_batch_paths(const Query* queries, size_t count, Precision precision,
+                             const Options& options = {}, const BatchOptions& batch = {},
+                             BatchTimes* times = nullptr);
 
 // The same as one Result per query.
 std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision precision,

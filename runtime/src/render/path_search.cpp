@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "specpoly/batch_solver.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/solver.hpp"
 
@@ -114,27 +115,89 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
   if (all == 0) return found;  // a letter that no triangle of the scene holds
   counts->tuples_all += all;
   const int k = static_cast<int>(letters.size());
-  Query query;
-  query.chain = letters;
-  query.start = light;
-  query.end = end;
-  query.triangles.resize(k);
-  query.eta.assign(k, 1.0);
   double solving = 0, validation = 0;
   const double start = seconds_now();
+  // One path of tuple `ids`: kept when it has no short segment, is new, carries light and is
+  // visible along every segment.
+  auto keep = [&](const int* ids, const PathVertex* vertices) {
+    FoundPath f;
+    f.path.letters = letters;
+    f.path.triangles.assign(ids, ids + k);
+    for (int i = 0; i < k; ++i) {
+      f.path.vertices.push_back(vertices[i].position);
+      f.path.u.push_back(vertices[i].u);
+      f.path.v.push_back(vertices[i].v);
+    }
+    if (has_short_segment(f.path, set.min_segment())) return;
+    for (const FoundPath& g : found)
+      if (same_path(g.path, f.path, rays.epsilon())) return;
+    if (!path_throughput(scene, light, f.path, end, &f.throughput)) return;
+    bool visible = rays.visible(light, f.path.vertices[0], -1, ids[0]);
+    for (int i = 0; visible && i + 1 < k; ++i)
+      visible = rays.visible(f.path.vertices[i], f.path.vertices[i + 1], ids[i], ids[i + 1]);
+    if (visible) visible = rays.visible(f.path.vertices[k - 1], end, ids[k - 1], end_triangle);
+    if (visible) found.push_back(std::move(f));
+  };
+  auto fill = [&](Query& query, const int* ids) {
+    query.chain = letters;
+    query.start = light;
+    query.end = end;
+    query.triangles.resize(size_t(k));
+    query.eta.assign(size_t(k), 1.0);
+    for (int i = 0; i < k; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        query.triangles[i].p[c] = scene.positions[scene.triangles[ids[i]][c]];
+        query.triangles[i].n[c] = scene.normals[scene.triangles[ids[i]][c]];
+      }
+      if (letters[i] == 'T') query.eta[i] = index_ratio(scene, ids[i]);
+    }
+  };
+  // One-vertex chains go through the batch API (SIMD lanes across the tuples of this shading
+  // point, on this thread: the renderer's threads already take the pixels), in flushes of
+  // kFlush tuples whose queries are reused from flush to flush.
+  const ChainKernels<double>* kernels = find_chain<double>(letters);
+  const bool batched = k == 1 && kernels && kernels->determinant;
+  constexpr size_t kFlush = 256;
+  thread_local std::vector<Query> pending;
+  thread_local std::vector<int> pending_ids;
+  size_t queued = 0;
+  auto flush = [&] {
+    if (queued == 0) return;
+    const double t0 = seconds_now();
+    BatchOptions options;
+    options.threads = 1;
+    options.batch = static_cast<int>(queued);
+    BatchPaths answers;
+    try {
+      answers = solve_batch_paths(pending.data(), queued, Precision::kDouble, Options{}, options);
+    } catch (const QueryError&) {
+      answers = BatchPaths{};  // as solve() below: a batch the solver cannot take has no path
+    }
+    const double t1 = seconds_now();
+    solving += t1 - t0;
+    for (size_t i = 0; i < answers.size(); ++i)
+      for (int p = answers.offsets[i]; p < answers.offsets[i + 1]; ++p) {
+        ++counts->paths_found;
+        keep(&pending_ids[i], &answers.vertices[size_t(p)]);
+      }
+    validation += seconds_now() - t1;
+    queued = 0;
+  };
+  Query query;
   TraversalStats traversal;
   set.enumerate(
       letters, light, end,
       [&](const int* ids) {
-        const double t0 = seconds_now();
-        for (int i = 0; i < k; ++i) {
-          for (int c = 0; c < 3; ++c) {
-            query.triangles[i].p[c] = scene.positions[scene.triangles[ids[i]][c]];
-            query.triangles[i].n[c] = scene.normals[scene.triangles[ids[i]][c]];
-          }
-          if (letters[i] == 'T') query.eta[i] = index_ratio(scene, ids[i]);
-        }
         ++counts->tuples_solved;
+        if (batched) {
+          if (pending.size() <= queued) pending.resize(queued + 1), pending_ids.resize(queued + 1);
+          fill(pending[queued], ids);
+          pending_ids[queued++] = ids[0];
+          if (queued == kFlush) flush();
+          return;
+        }
+        const double t0 = seconds_now();
+        fill(query, ids);
         Result result;
         try {
           result = solve(query, Precision::kDouble);
@@ -144,30 +207,11 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
         const double t1 = seconds_now();
         solving += t1 - t0;
         counts->paths_found += static_cast<long long>(result.paths.size());
-        for (const Path& p : result.paths) {
-          FoundPath f;
-          f.path.letters = letters;
-          f.path.triangles.assign(ids, ids + k);
-          for (const PathVertex& v : p.vertices) {
-            f.path.vertices.push_back(v.position);
-            f.path.u.push_back(v.u);
-            f.path.v.push_back(v.v);
-          }
-          if (has_short_segment(f.path, set.min_segment())) continue;
-          bool duplicate = false;
-          for (const FoundPath& g : found) duplicate |= same_path(g.path, f.path, rays.epsilon());
-          if (duplicate) continue;
-          if (!path_throughput(scene, light, f.path, end, &f.throughput)) continue;
-          bool visible = rays.visible(light, f.path.vertices[0], -1, ids[0]);
-          for (int i = 0; visible && i + 1 < k; ++i)
-            visible = rays.visible(f.path.vertices[i], f.path.vertices[i + 1], ids[i], ids[i + 1]);
-          if (visible)
-            visible = rays.visible(f.path.vertices[k - 1], end, ids[k - 1], end_triangle);
-          if (visible) found.push_back(std::move(f));
-        }
+        for (const Path& p : result.paths) keep(ids, p.vertices.data());
         validation += seconds_now() - t1;
       },
       &traversal);
+  flush();
   counts->tuples_tested += traversal.tuples_tested + traversal.tuples_culled_leaf;
   counts->paths_valid += static_cast<long long>(found.size());
   timers->solving += solving;
