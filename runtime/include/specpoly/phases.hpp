@@ -50,11 +50,6 @@ class Phases {
   void determinant(TupleState<Scalar>& s) const;
   void roots(TupleState<Scalar>& s) const;
   void validate(TupleState<Scalar>& s) const;
-  // The rest of add_candidate for a candidate already polished to convergence (the batched
-  // polish ends here): the physics check, the found list, and the grazing neighbours' seeds.
-  // g holds (da/du, da/dv, db/du, db/dv) at (u, v).
-  void accept_candidate(TupleState<Scalar>& s, Scalar u, Scalar v, const Scalar g[4],
-                        std::vector<std::pair<Scalar, Scalar>>* siblings) const;
   // A valid path at (u, v), surface point x: into the found list (once), and where the curves
   // a = 0 and b = 0 graze (gradients g), seeds for its close neighbour into siblings.
   void record_path(TupleState<Scalar>& s, Scalar u, Scalar v, const Vec3<double>& x,
@@ -70,6 +65,10 @@ class Phases {
   void add_candidate(TupleState<Scalar>& s, const ExpandBivariate<Scalar>& fa,
                      const ExpandBivariate<Scalar>& fb, Scalar u, Scalar v,
                      std::vector<std::pair<Scalar, Scalar>>* siblings) const;
+  // The rest of add_candidate for a candidate polished to convergence: the physics check, then
+  // record_path. g holds (da/du, da/dv, db/du, db/dv) at (u, v).
+  void accept_candidate(TupleState<Scalar>& s, Scalar u, Scalar v, const Scalar g[4],
+                        std::vector<std::pair<Scalar, Scalar>>* siblings) const;
   const Query& query_;
   const ChainKernels<Scalar>* kernels_;
   int newton_steps_;
