@@ -62,11 +62,22 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   static B sqrt(B v) { return xsimd::sqrt(v); }
   static B min(B a, B b) { return xsimd::min(a, b); }
   static B max(B a, B b) { return xsimd::max(a, b); }
-  // A fused multiply-add where xsimd provides one (the root stage's Horner steps): FMA3 on AVX2.
-  // xsimd 8.1 has no AVX-512 kernel for it, and the per-architecture units are compiled without
-  // contraction (the generated kernels must round as the scalar path does), so on AVX-512 this
-  // is a multiply and an add.
-  static B fma(B a, B b, B c) { return xsimd::fma(a, b, c); }
+  // A fused multiply-add (the root stage's Horner steps): xsimd's on AVX2 (FMA3). xsimd 8.1 has
+  // no AVX-512 kernel for it and falls back to a multiply and an add, which the per-architecture
+  // units (compiled without contraction, so that the generated kernels round as the scalar path
+  // does) would not fuse; the one intrinsic below fills that gap in the library.
+  static B fma(B a, B b, B c) {
+#if defined(__AVX512F__)
+    if constexpr (std::is_same<typename B::arch_type, xsimd::avx512f>::value) {
+      if constexpr (std::is_same<Scalar, double>::value) {
+        return B(_mm512_fmadd_pd(a, b, c));
+      } else {
+        return B(_mm512_fmadd_ps(a, b, c));
+      }
+    }
+#endif
+    return xsimd::fma(a, b, c);
+  }
   // f / df for a Newton step, which tolerates a relative error far above rounding: AVX-512's
   // 14-bit reciprocal estimate with one Newton-Raphson refinement (28 bits) costs a few cycles of
   // throughput where a 512-bit division costs 16. Elsewhere the estimate is a division anyway.
