@@ -34,7 +34,8 @@ using batch::LaneStages;
 constexpr int kChunk = 32;
 
 int chain_index(const std::string& name) {
-  const std::vector<std::string> names = generated_chains();
+  // Once: the renderer calls the batch API per shading point.
+  static const std::vector<std::string> names = generated_chains();
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return static_cast<int>(i);
   return -1;
@@ -149,23 +150,25 @@ class ChunkSolver {
       const Query& q = queries[tuple];
       const Triangle& t = q.triangles[0];
       double* geo = blk.geometry + i;
-      int k = 0;
-      auto put = [&](const Vec3<double>& p) {
-        for (int c = 0; c < 3; ++c) geo[(k++) * lanes] = p[c];
+      auto put = [&](int row, const Vec3<double>& p) {
+        for (int c = 0; c < 3; ++c) geo[(row + c) * lanes] = p[c];
       };
-      put(q.start);
-      put(q.end);
-      for (const auto& p : t.p) put(p);
-      for (const auto& nv : t.n) put(nv);
-      geo[(k++) * lanes] = q.eta[0];
+      put(batch::kGeoStart, q.start);
+      put(batch::kGeoEnd, q.end);
+      for (int c = 0; c < 3; ++c) {
+        put(batch::kGeoP0 + 3 * c, t.p[size_t(c)]);
+        put(batch::kGeoN0 + 3 * c, t.n[size_t(c)]);
+      }
+      geo[batch::kGeoEta * lanes] = q.eta[0];
     }
   }
 
-  // The rest of a lane's solve on the scalar state: a lane whose u-degree dropped goes the
-  // scalar way from its coefficients; the others take the batched determinant and roots.
   // How a tuple's solve ended: all in lanes, or partly by the scalar phases.
   enum class Route { kLanes, kReduced, kScalarValidation };
 
+  // The rest of a lane's solve on the scalar state: a lane whose u-degree dropped goes the
+  // scalar way from its coefficients; the others take the batched determinant, roots and
+  // candidates, and the scalar validation only for their special cases.
   Route finish(const Phases<Scalar>& ph, TupleState<Scalar>& s, const LaneBlock<Scalar>& blk,
                int lane, std::vector<std::pair<Scalar, Scalar>>& siblings) const {
     const int lanes = blk.lanes;

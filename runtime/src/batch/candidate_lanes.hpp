@@ -183,10 +183,11 @@ struct CandidateLanes {
       const D tol(blk.inside_tolerance);
       // inside_triangle; comparisons also reject non-finite (u, v).
       const auto inside = du >= -tol && dv >= -tol && du + dv <= D(1.0) + tol;
-      const Vec3<D> x = barycentric(vec(6), vec(9), vec(12), du, dv);
-      const LawCheck<D> law = check_law(K::kRefract, vec(0), x, vec(3), vec(6), vec(9), vec(12),
-                                        barycentric(vec(15), vec(18), vec(21), du, dv),
-                                        LD::load(geo[24]), D(blk.law_tolerance));
+      const Vec3<D> p0 = vec(kGeoP0), p1 = vec(kGeoP1), p2 = vec(kGeoP2);
+      const Vec3<D> x = barycentric(p0, p1, p2, du, dv);
+      const LawCheck<D> law = check_law(K::kRefract, vec(kGeoStart), x, vec(kGeoEnd), p0, p1, p2,
+                                        barycentric(vec(kGeoN0), vec(kGeoN1), vec(kGeoN2), du, dv),
+                                        LD::load(geo[kGeoEta]), D(blk.law_tolerance));
       alignas(64) bool valid[kWD];
       alignas(64) double residual[kWD], px[3][kWD];
       LD::store_mask(inside && law.valid, valid);

@@ -24,9 +24,21 @@ enum LaneFlag : unsigned char {
   kLaneValidateScalar = 16,  // a candidate needs the scalar validation's special cases
 };
 
-// A tuple's own geometry for the physics check, value k of lane i at [k * lanes + i]: start,
-// end, P0, P1, P2, N0, N1, N2 (x, y, z each; unnormalised, as the query gives them), then eta.
-inline constexpr int kGeometry = 25;
+// A tuple's own geometry, for the pack stage and the physics check: value k of lane i at
+// [k * lanes + i], from these first rows: start, end, P0, P1, P2, N0, N1, N2 (x, y, z each;
+// unnormalised, as the query gives them), then eta.
+enum GeometryRow : int {
+  kGeoStart = 0,
+  kGeoEnd = 3,
+  kGeoP0 = 6,
+  kGeoP1 = 9,
+  kGeoP2 = 12,
+  kGeoN0 = 15,
+  kGeoN1 = 18,
+  kGeoN2 = 21,
+  kGeoEta = 24,
+  kGeometry = 25,
+};
 
 // The u-roots at each v-root give at most two candidates (a is quadratic in u where the
 // candidate stage runs).

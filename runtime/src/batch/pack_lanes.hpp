@@ -22,10 +22,11 @@ struct PackLanes {
     for (int base = 0; base < lanes; base += kWD) {
       auto value = [&](int g) { return LD::load(blk.geometry + g * lanes + base); };
       auto vec = [&](int g) { return Vec3<D>{value(g), value(g + 1), value(g + 2)}; };
-      const Vec3<D> p[3] = {vec(6), vec(9), vec(12)}, n[3] = {vec(15), vec(18), vec(21)};
-      const D eta = value(24);
+      const Vec3<D> p[3] = {vec(kGeoP0), vec(kGeoP1), vec(kGeoP2)};
+      const Vec3<D> n[3] = {vec(kGeoN0), vec(kGeoN1), vec(kGeoN2)};
+      const D eta = value(kGeoEta);
       D in[K::kInputCount], eta_side[1];
-      pack_geometry(PackInput<D>{vec(0), vec(3), p, n, &eta, 1}, in, eta_side);
+      pack_geometry(PackInput<D>{vec(kGeoStart), vec(kGeoEnd), p, n, &eta, 1}, in, eta_side);
       for (int k = 0; k < K::kInputCount; ++k) {
         alignas(64) double tmp[kWD];
         LD::store(in[k], tmp);
