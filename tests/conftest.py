@@ -1,4 +1,4 @@
-"""Shared fixtures: the repository root and the built runtime."""
+"""Shared fixtures: the repository root, the built runtime and a local Dask cluster."""
 
 from __future__ import annotations
 
@@ -12,6 +12,20 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 SPECPOLY = REPO / ".venv" / "bin" / "specpoly"
+
+
+@pytest.fixture(scope="module")
+def client():
+    """A local Dask cluster of two one-thread worker processes, per test module."""
+    from distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+        ) as cluster,
+        Client(cluster) as c,
+    ):
+        yield c
 
 
 @pytest.fixture(scope="session")

@@ -28,17 +28,6 @@ COUNTS = (
 )
 
 
-@pytest.fixture(scope="module")
-def client():
-    with (
-        LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
-        ) as cluster,
-        Client(cluster) as c,
-    ):
-        yield c
-
-
 def on_cluster(client, scene, **settings):
     return dict(render_frames(client, scene, scene.name, **settings))
 

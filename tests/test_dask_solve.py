@@ -8,7 +8,6 @@ import os
 import signal
 
 import pytest
-from distributed import Client, LocalCluster
 
 from conftest import jsonl, planted, without_timing
 from specpoly import runtime
@@ -21,17 +20,6 @@ from specpoly.distributed.solve_farm import (
 )
 from specpoly.query import QueryError, load_jsonl
 from specpoly.solve import solve
-
-
-@pytest.fixture(scope="module")
-def client():
-    with (
-        LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
-        ) as cluster,
-        Client(cluster) as c,
-    ):
-        yield c
 
 
 @pytest.fixture(scope="module")
