@@ -89,5 +89,7 @@ foreach(test_source ${SPECPOLY_CPP_TESTS})
   add_executable(${test_name} ${test_source})
   target_link_libraries(${test_name} PRIVATE specpoly_runtime GTest::gtest_main)
   target_compile_options(${test_name} PRIVATE ${SPECPOLY_WARNINGS})
+  # White-box tests reach the runtime's internal headers (the per-architecture stage tables).
+  target_include_directories(${test_name} PRIVATE src)
   add_test(NAME ${test_name} COMMAND ${test_name})
 endforeach()

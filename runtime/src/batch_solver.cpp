@@ -33,14 +33,6 @@ using batch::LaneStages;
 
 constexpr int kChunk = 32;
 
-int chain_index(const std::string& name) {
-  // Once: the renderer calls the batch API per shading point.
-  static const std::vector<std::string> names = generated_chains();
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<int>(i);
-  return -1;
-}
-
 using Clock = std::chrono::steady_clock;
 
 // Per thread: a chunk's tuple states and lane groups (a few hundred kB), allocated once per

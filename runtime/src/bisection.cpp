@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "batch/lane_stages.hpp"
 #include "specpoly/bivariate.hpp"
 #include "specpoly/coefficient_rows.hpp"
 #include "specpoly/det_scan.hpp"
@@ -236,23 +237,72 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   const bool both_sides =
       k.length > 1 && query.chain[size_t(last)] == 'T' &&
       straddles(query.triangles[size_t(last) - 1], query.triangles[size_t(last)]);
-  for (int system = 0; system < bins * (both_sides ? 2 : 1); ++system) {
-    const int bin = system % bins;
-    if (system == bins) {
-      Scalar* scalars = s.in + 6 + last * generated::kVertexStride;
+  const int systems = bins * (both_sides ? 2 : 1);
+  Scalar packed[Capacity::kInputs];
+  std::copy(s.in, s.in + k.input_count, packed);
+  // A system's inputs: the packed ones, with the other side's index ratio for the second half of
+  // the systems and the bin's approximant coefficients.
+  auto set_inputs = [&](Scalar* in, int system) {
+    if (system >= bins) {
+      Scalar* scalars = in + 6 + last * generated::kVertexStride;
       std::swap(scalars[generated::kScalarEta], scalars[generated::kScalarInvEta]);
     }
-    if (approximant && table[size_t(bin)][1] < lowest * (1 - 1e-9)) continue;
-    ++s.result.stats.systems;
     if (approximant) {
-      Scalar* scalars = s.in + 6;  // the first vertex's block
-      scalars[generated::kScalarC0] = Scalar(table[size_t(bin)][2]);
-      scalars[generated::kScalarC1] = Scalar(table[size_t(bin)][3]);
-      scalars[generated::kScalarD0] = Scalar(table[size_t(bin)][4]);
-      scalars[generated::kScalarD1] = Scalar(table[size_t(bin)][5]);
+      const auto& row = table[size_t(system % bins)];
+      Scalar* scalars = in + 6;  // the first vertex's block
+      scalars[generated::kScalarC0] = Scalar(row[2]);
+      scalars[generated::kScalarC1] = Scalar(row[3]);
+      scalars[generated::kScalarD0] = Scalar(row[4]);
+      scalars[generated::kScalarD1] = Scalar(row[5]);
     }
+  };
+  auto skipped = [&](int system) {
+    return approximant && table[size_t(system % bins)][1] < lowest * (1 - 1e-9);
+  };
+  // The systems' coefficients in SIMD lanes, a lane per system, where the chain has lanes for
+  // them (the approximant's bins): computed here, before the loop below takes the systems in turn.
+  static const batch::LaneStages<Scalar> lanes = batch::select_stages<Scalar>("auto");
+  thread_local std::vector<Scalar> lane_in, lane_a, lane_b;
+  std::vector<int> lane_slot(size_t(systems), -1);
+  if (approximant && k.length > 1 && options.system_lanes) {
     const auto t0 = Clock::now();
-    phases.coefficients(s);
+    const int chain = chain_index(k.name);
+    std::vector<int> active;
+    for (int system = 0; system < systems; ++system)
+      if (!skipped(system)) active.push_back(system);
+    const size_t n = active.size();
+    lane_in.resize(n * size_t(k.input_count));
+    lane_a.resize(n * size_t(k.terms_a));
+    lane_b.resize(n * size_t(k.terms_b));
+    for (size_t i = 0; i < n; ++i) {
+      Scalar* in = lane_in.data() + i * size_t(k.input_count);
+      std::copy(packed, packed + k.input_count, in);
+      set_inputs(in, active[i]);
+    }
+    bool done = true;
+    for (size_t first = 0; first < n && done; first += size_t(lanes.lanes)) {
+      const int count = int(std::min(n - first, size_t(lanes.lanes)));
+      done = lanes.bins(chain, count, lane_in.data() + first * size_t(k.input_count),
+                        lane_a.data() + first * size_t(k.terms_a),
+                        lane_b.data() + first * size_t(k.terms_b));
+    }
+    if (done)
+      for (size_t i = 0; i < n; ++i) lane_slot[size_t(active[i])] = int(i);
+    s.result.stats.seconds_coefficients += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  for (int system = 0; system < systems; ++system) {
+    if (skipped(system)) continue;
+    ++s.result.stats.systems;
+    const auto t0 = Clock::now();
+    if (const int slot = lane_slot[size_t(system)]; slot >= 0) {
+      std::copy_n(lane_a.data() + size_t(slot) * size_t(k.terms_a), k.terms_a, s.a);
+      std::copy_n(lane_b.data() + size_t(slot) * size_t(k.terms_b), k.terms_b, s.b);
+      phases.normalise(s);
+    } else {
+      std::copy(packed, packed + k.input_count, s.in);
+      set_inputs(s.in, system);
+      phases.coefficients(s);
+    }
     const auto t1 = Clock::now();
     s.result.stats.seconds_coefficients += std::chrono::duration<double>(t1 - t0).count();
     if (s.result.stats.degenerate) continue;

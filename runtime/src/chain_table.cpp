@@ -45,6 +45,14 @@ std::vector<std::string> generated_chains() {
   return names;
 }
 
+int chain_index(const std::string& name) {
+  // Once: the renderer calls the batch API per shading point.
+  static const std::vector<std::string> names = generated_chains();
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
 template const ChainKernels<float>* find_chain<float>(const std::string&);
 template const ChainKernels<double>* find_chain<double>(const std::string&);
 

@@ -110,6 +110,11 @@ void Phases<Scalar>::pack(TupleState<Scalar>& s) const {
 template <typename Scalar>
 void Phases<Scalar>::coefficients(TupleState<Scalar>& s) const {
   kernels_->coefficients(s.in, s.a, s.b, s.scratch.data());
+  normalise(s);
+}
+
+template <typename Scalar>
+void Phases<Scalar>::normalise(TupleState<Scalar>& s) const {
   // Each polynomial may be scaled freely; unit size keeps float away from overflow.
   const Scalar ma = max_abs(s.a, kernels_->terms_a), mb = max_abs(s.b, kernels_->terms_b);
   if (ma > Scalar(0))

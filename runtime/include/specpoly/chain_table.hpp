@@ -45,4 +45,7 @@ const ChainKernels<Scalar>* find_chain(const std::string& name);
 
 std::vector<std::string> generated_chains();
 
+// The chain's position in generated_chains() (and SPECPOLY_FOR_EACH_CHAIN); -1 if not generated.
+int chain_index(const std::string& name);
+
 }  // namespace specpoly

@@ -46,6 +46,9 @@ class Phases {
   void reset(TupleState<Scalar>& s) const;
   void pack(TupleState<Scalar>& s) const;
   void coefficients(TupleState<Scalar>& s) const;
+  // The part of coefficients() after the kernel, for coefficients computed elsewhere (the
+  // bisection solver's systems in SIMD lanes): a and b scaled to unit size, degeneracy flagged.
+  void normalise(TupleState<Scalar>& s) const;
   void bezout(TupleState<Scalar>& s) const;
   void determinant(TupleState<Scalar>& s) const;
   void roots(TupleState<Scalar>& s) const;

@@ -38,6 +38,9 @@ struct Options {
   // bisection: the square-root approximant's bins, (lo, hi, c0, c1, d0, d1) each, covering
   // [0, 1] in order; empty: the six generated bins of the supplement's table.
   std::vector<std::array<double, 6>> sqrt_table;
+  // bisection: the coefficient kernels of a tuple's systems (approximant bins, index ratios) side
+  // by side in SIMD lanes; the answers are the same bits either way (off: for comparison).
+  bool system_lanes = true;
   // Newton steps on the exact constraints after root finding; they make float answers usable
   // and double answers exact to rounding.
   int newton_steps = -1;  // < 0: 2 in double, 4 in float

@@ -6,6 +6,7 @@
 
 #include <limits>
 
+#include "batch/bin_lanes.hpp"
 #include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
 #include "batch/pack_lanes.hpp"
@@ -167,6 +168,25 @@ void run_stage(int chain, LaneBlock<typename simd::Lanes<B>::Scalar>& blk) {
   SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CASE)
 }
 
+// Chains that start with a refraction and have more vertices: several systems per tuple.
+#define SPECPOLY_BIN_CASE(C)                                               \
+  if (chain == index) {                                                    \
+    if constexpr (LaneChain_##C::kLength > 1 && LaneChain_##C::kRefract) { \
+      BinLanes<B, LaneChain_##C>::coefficients(count, in, a, b);           \
+      return true;                                                         \
+    }                                                                      \
+    return false;                                                          \
+  }                                                                        \
+  ++index;
+
+template <typename B>
+bool run_bins(int chain, int count, const typename simd::Lanes<B>::Scalar* in,
+              typename simd::Lanes<B>::Scalar* a, typename simd::Lanes<B>::Scalar* b) {
+  int index = 0;
+  SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_BIN_CASE)
+  return false;
+}
+
 template <typename B>
 LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
   return {arch,
@@ -176,7 +196,8 @@ LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
           &run_stage<B, kBezout>,
           &run_stage<B, kDeterminant>,
           &run_stage<B, kRoots>,
-          &run_stage<B, kCandidates>};
+          &run_stage<B, kCandidates>,
+          &run_bins<B>};
 }
 
 }  // namespace specpoly::batch
