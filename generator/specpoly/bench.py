@@ -261,7 +261,9 @@ def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[st
 
     Every row times the same planted tuples with bench_batch (wall time over all threads per
     tuple); `scalar` is the scalar solver tuple by tuple (lanes none), `batched` the SIMD lanes
-    that lanes=auto picks (one-vertex chains only: longer ones have no batched stages).
+    that lanes=auto picks: every stage for one-vertex chains; the coefficient kernels of a lane
+    group's tuples for multi-vertex chains that start with R (those that start with T put their
+    own systems in lanes either way, so their two paths are one).
     """
     rt = runtime.load()
     tuples = MULTI_TUPLES.get(str(chain), MULTI_DEFAULT_TUPLES) if len(chain) > 1 else 4000
@@ -270,7 +272,8 @@ def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[st
     cases = _planted(chain, tuples, seed)
     arrays = as_batch(cases)
     paths = [("scalar", "none")]
-    if rt.has_expand(str(chain)):
+    across = len(chain) > 1 and str(chain)[0] != "T"
+    if rt.has_expand(str(chain)) or across:
         paths.append(("batched", "auto"))
     rows = []
     for precision in ("double", "float"):
@@ -303,7 +306,7 @@ def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[st
                         "invalid_paths": invalid,
                         "phases": timed["phases"],
                         "scalar_fallbacks": timed["scalar_fallbacks"]
-                        if path == "batched"
+                        if path == "batched" and len(chain) == 1
                         else None,
                     }
                 )
@@ -480,7 +483,11 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
         "batches as `Scalar`, the roots of det R(v) by lockstep Bernstein subdivision "
         "(`roots`), and the u-roots, Newton polish and double-precision physics check of every "
         "candidate, packed densely across tuples (`validation`, with the per-tuple path lists "
-        "and statistics). `scalar roots %` and `scalar validation %` are the tuples that took "
+        "and statistics). For multi-vertex chains that start with R, `batched` runs the "
+        "coefficient kernels of a lane group's tuples side by side in lanes, then the "
+        "bisection solver per tuple; chains that start with T run their own systems (the "
+        "square-root approximant's bins) side by side in lanes on either path. "
+        "`scalar roots %` and `scalar validation %` are the tuples that took "
         "the scalar `find_roots` or the scalar validation for their special cases. Phases are "
         "thread-µs per tuple (batched only). `speed-up` is against the "
         "scalar solver on one thread in the same precision. `% of peak` is the generated "
@@ -597,11 +604,17 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
         "whose degree-12 determinants sit close to float's rounding noise, which is why float "
         "T is slower than double. Float gains little elsewhere either: its pack and physics "
         "check run in double, its kernels are a small share, and its polish takes 4 Newton "
-        "steps instead of 2. Multi-vertex chains run the scalar bisection solver tuple by "
-        "tuple, spread over the threads; its determinant scan (about 85% of its root phase, "
-        "LU factorisations of R(v) for 8 pieces at a time in SIMD lanes, about 100 per RR "
-        "tuple, 72% of them the initial scan) is what RR would have to shed to approach its "
-        "target.",
+        "steps instead of 2. Multi-vertex chains run the bisection solver per tuple, spread "
+        "over the threads, after their coefficient kernels in lanes (a lane per tuple, or per "
+        "system of one tuple for chains that start with T: TR's kernels went from 300 to about "
+        "95 µs per tuple, TT's from 1090 to about 370). Its determinant scan (about 85% of its "
+        "root phase, LU factorisations of R(v) for 8 pieces at a time in SIMD lanes, about 100 "
+        "per RR tuple, 72% of them the initial scan, at about 0.25 µs each) is what RR would "
+        "have to shed to approach its target; dividing b by a first (det R(v) is, up to "
+        "constant factors, the determinant of the 8x8 Bézout matrix of a and b mod a) was tried "
+        "and measured: on RR's systems the smaller determinant's sign disagreed with the full "
+        "one's at 12% of the sample points, away from roots, and v-roots per tuple went from "
+        "5.4 to 12.3.",
     ]
     return lines
 

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "batch/lane_stages.hpp"
+#include "specpoly/bisection.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
@@ -334,7 +335,12 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
     p.offsets.push_back(0);
     return p;
   };
-  if (!expand) {
+  // Multi-vertex chains with one system per tuple (those that start with T have several, and
+  // put them in lanes themselves): the coefficient kernels of a lane group's tuples side by
+  // side, then the bisection solver per tuple.
+  const bool across = !expand && kernels && length > 1 && chain[0] != 'T' && batch.arch != "none" &&
+                      options.solver != Solver::kExpand;
+  if (!expand && !across) {
     // Tuple by tuple (bisection, QZ, or a chain without unrolled kernels), still over threads.
     parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
       BatchPaths& out = piece(task, begin, end);
@@ -342,9 +348,59 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
     });
     return join(pieces, length);
   }
+  const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
+  if (across) {
+    const int index = chain_index(chain);
+    tbb::combinable<BatchTimes> spent;
+    parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
+      BatchPaths& out = piece(task, begin, end);
+      BatchTimes& t = spent.local();
+      thread_local std::vector<TupleState<Scalar>> states;
+      thread_local std::vector<Scalar> in, a, b;
+      const size_t lanes = size_t(stages.lanes);
+      states.resize(std::max(states.size(), lanes));
+      in.resize(lanes * size_t(kernels->input_count));
+      a.resize(lanes * size_t(kernels->terms_a));
+      b.resize(lanes * size_t(kernels->terms_b));
+      std::vector<Phases<Scalar>> phases;
+      phases.reserve(lanes);
+      for (size_t i = begin; i < end; i += lanes) {
+        const size_t count = std::min(end - i, lanes);
+        const auto t0 = Clock::now();
+        phases.clear();
+        for (size_t j = 0; j < count; ++j) {
+          phases.emplace_back(queries[i + j], options, kernels);
+          phases[j].reset(states[j]);
+          phases[j].pack(states[j]);
+          std::copy_n(states[j].in, kernels->input_count,
+                      in.data() + j * size_t(kernels->input_count));
+        }
+        const auto t1 = Clock::now();
+        stages.systems(index, int(count), in.data(), a.data(), b.data());
+        const auto t2 = Clock::now();
+        t.pack += std::chrono::duration<double>(t1 - t0).count();
+        t.coefficients += std::chrono::duration<double>(t2 - t1).count();
+        for (size_t j = 0; j < count; ++j) {
+          solve_by_bisection(queries[i + j], options, phases[j], states[j],
+                             a.data() + j * size_t(kernels->terms_a),
+                             b.data() + j * size_t(kernels->terms_b));
+          const SolveStats& st = states[j].result.stats;
+          t.coefficients += st.seconds_coefficients;
+          t.roots += st.seconds_roots;
+          t.validation += st.seconds_validation;
+          append_result(out, states[j].result);
+        }
+        t.tuples += long(count);
+      }
+    });
+    if (times) {
+      *times = BatchTimes{};
+      spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
+    }
+    return join(pieces, length);
+  }
   Phases<Scalar> check(queries[0], options);  // the query errors of solve(), before any thread
   (void)check;
-  const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
   const ChunkSolver<Scalar> solver(stages, chain_index(chain), kernels, options);
   tbb::combinable<BatchTimes> spent;
   parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {

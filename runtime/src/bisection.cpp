@@ -213,7 +213,7 @@ double radicand_ratio_bound(const Query& query, double eta) {
 
 template <typename Scalar>
 void solve_by_bisection(const Query& query, const Options& options, const Phases<Scalar>& phases,
-                        TupleState<Scalar>& s) {
+                        TupleState<Scalar>& s, const Scalar* first_a, const Scalar* first_b) {
   using std::abs;
   const ChainKernels<Scalar>& k = *s.kernels;
   const bool approximant = k.length > 1 && query.chain[0] == 'T';
@@ -282,9 +282,9 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     bool done = true;
     for (size_t first = 0; first < n && done; first += size_t(lanes.lanes)) {
       const int count = int(std::min(n - first, size_t(lanes.lanes)));
-      done = lanes.bins(chain, count, lane_in.data() + first * size_t(k.input_count),
-                        lane_a.data() + first * size_t(k.terms_a),
-                        lane_b.data() + first * size_t(k.terms_b));
+      done = lanes.systems(chain, count, lane_in.data() + first * size_t(k.input_count),
+                           lane_a.data() + first * size_t(k.terms_a),
+                           lane_b.data() + first * size_t(k.terms_b));
     }
     if (done)
       for (size_t i = 0; i < n; ++i) lane_slot[size_t(active[i])] = int(i);
@@ -294,7 +294,11 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     if (skipped(system)) continue;
     ++s.result.stats.systems;
     const auto t0 = Clock::now();
-    if (const int slot = lane_slot[size_t(system)]; slot >= 0) {
+    if (system == 0 && first_a && !approximant) {
+      std::copy_n(first_a, k.terms_a, s.a);
+      std::copy_n(first_b, k.terms_b, s.b);
+      phases.normalise(s);
+    } else if (const int slot = lane_slot[size_t(system)]; slot >= 0) {
       std::copy_n(lane_a.data() + size_t(slot) * size_t(k.terms_a), k.terms_a, s.a);
       std::copy_n(lane_b.data() + size_t(slot) * size_t(k.terms_b), k.terms_b, s.b);
       phases.normalise(s);
@@ -450,8 +454,8 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
 }
 
 template void solve_by_bisection<float>(const Query&, const Options&, const Phases<float>&,
-                                        TupleState<float>&);
+                                        TupleState<float>&, const float*, const float*);
 template void solve_by_bisection<double>(const Query&, const Options&, const Phases<double>&,
-                                         TupleState<double>&);
+                                         TupleState<double>&, const double*, const double*);
 
 }  // namespace specpoly

@@ -39,8 +39,10 @@ struct BatchPaths {
 };
 
 // The batch API: answers in query order, the same paths as solve() up to rounding. Every query must
-// name the same chain. Chains with unrolled kernels (one vertex) run the batched stages; others,
-// and the bisection and QZ solvers, solve tuple by tuple, spread over the threads alike.
+// name the same chain. Chains with unrolled kernels (one vertex) run the batched stages;
+// multi-vertex chains that start with R run their coefficient kernels a lane per tuple, then the
+// bisection solver per tuple; others, and the QZ solver, solve tuple by tuple, spread over the
+// threads alike.
 BatchPaths solve_batch_paths(const std::vector<Query>& queries, Precision precision,
                              const Options& options = {}, const BatchOptions& batch = {},
                              BatchTimes* times = nullptr);

@@ -6,10 +6,10 @@
 
 #include <limits>
 
-#include "batch/bin_lanes.hpp"
 #include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
 #include "batch/pack_lanes.hpp"
+#include "batch/system_lanes.hpp"
 #include "registry.hpp"
 #include "specpoly/simd/lane_roots.hpp"
 #include "specpoly/simd/lanes.hpp"
@@ -168,22 +168,22 @@ void run_stage(int chain, LaneBlock<typename simd::Lanes<B>::Scalar>& blk) {
   SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CASE)
 }
 
-// Chains that start with a refraction and have more vertices: several systems per tuple.
-#define SPECPOLY_BIN_CASE(C)                                               \
-  if (chain == index) {                                                    \
-    if constexpr (LaneChain_##C::kLength > 1 && LaneChain_##C::kRefract) { \
-      BinLanes<B, LaneChain_##C>::coefficients(count, in, a, b);           \
-      return true;                                                         \
-    }                                                                      \
-    return false;                                                          \
-  }                                                                        \
+// Multi-vertex chains: the bisection solver's systems.
+#define SPECPOLY_SYSTEM_CASE(C)                                     \
+  if (chain == index) {                                             \
+    if constexpr (LaneChain_##C::kLength > 1) {                     \
+      SystemLanes<B, LaneChain_##C>::coefficients(count, in, a, b); \
+      return true;                                                  \
+    }                                                               \
+    return false;                                                   \
+  }                                                                 \
   ++index;
 
 template <typename B>
-bool run_bins(int chain, int count, const typename simd::Lanes<B>::Scalar* in,
-              typename simd::Lanes<B>::Scalar* a, typename simd::Lanes<B>::Scalar* b) {
+bool run_systems(int chain, int count, const typename simd::Lanes<B>::Scalar* in,
+                 typename simd::Lanes<B>::Scalar* a, typename simd::Lanes<B>::Scalar* b) {
   int index = 0;
-  SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_BIN_CASE)
+  SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_SYSTEM_CASE)
   return false;
 }
 
@@ -197,7 +197,7 @@ LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
           &run_stage<B, kDeterminant>,
           &run_stage<B, kRoots>,
           &run_stage<B, kCandidates>,
-          &run_bins<B>};
+          &run_systems<B>};
 }
 
 }  // namespace specpoly::batch

@@ -76,7 +76,7 @@ struct LaneBlock {
 };
 
 // The batched stages of one architecture, for chain `chain` (its index in
-// SPECPOLY_FOR_EACH_CHAIN; only chains with unrolled kernels, but for bins). Each reads what the
+// SPECPOLY_FOR_EACH_CHAIN; only chains with unrolled kernels, but for systems). Each reads what the
 // one before wrote into the block.
 template <typename Scalar>
 struct LaneStages {
@@ -88,10 +88,10 @@ struct LaneStages {
   void (*determinant)(int chain, LaneBlock<Scalar>& block);
   void (*roots)(int chain, LaneBlock<Scalar>& block);
   void (*candidates)(int chain, LaneBlock<Scalar>& block);
-  // The coefficient kernels of up to `lanes` systems of one multi-vertex chain that starts with
-  // T (the approximant's bins), inputs and outputs one system after another in the scalar
-  // kernels' layout; false for other chains.
-  bool (*bins)(int chain, int count, const Scalar* in, Scalar* a, Scalar* b);
+  // The coefficient kernels of up to `lanes` systems of one multi-vertex chain (the bisection
+  // solver's), inputs and outputs one system after another in the scalar kernels' layout, the
+  // same bits as those kernels; false for one-vertex chains.
+  bool (*systems)(int chain, int count, const Scalar* in, Scalar* a, Scalar* b);
 };
 
 }  // namespace specpoly::batch

@@ -1,9 +1,8 @@
-// The coefficient kernels of a multi-vertex chain that starts with a refraction, one system per
-// SIMD lane. Such a tuple is several systems (a bin of the square-root approximant each, and
-// both index ratios where the side of arrival is unknown) that differ only in a few inputs, and
-// the kernels are most of their time: TT's is 627k flops per system. Lanes take the systems of
-// one tuple side by side, so no tuple waits for others. Included by the per-architecture
-// translation units only (through expand_lanes.hpp).
+// The coefficient kernels of a multi-vertex chain, one system per SIMD lane: the systems of one
+// tuple that starts with a refraction (a bin of the square-root approximant each, and both index
+// ratios where the side of arrival is unknown: they differ only in a few inputs, and TT's kernel
+// is 627k flops per system), or the first systems of several tuples (the batch API). Included by
+// the per-architecture translation units only (through expand_lanes.hpp).
 #pragma once
 
 #include <vector>
@@ -14,7 +13,7 @@
 namespace specpoly::batch {
 
 template <typename B, typename K>
-struct BinLanes {
+struct SystemLanes {
   using L = simd::Lanes<B>;
   using S = typename L::Scalar;
 
