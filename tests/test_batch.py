@@ -7,7 +7,7 @@ import pytest
 
 from conftest import run_cli
 from specpoly import runtime
-from specpoly.forward import as_batch, plant_many
+from specpoly.forward import as_batch, plant_chain, plant_many
 from specpoly.scoring import score_answers
 
 # uv of the first vertex: both paths polish to rounding in double. In float the polish stops near
@@ -140,3 +140,44 @@ def test_bad_lanes_and_threads_are_one_line_errors():
     assert result.returncode == 2 and "--lanes" in result.stderr
     result = run_cli("bench", "--chain", "R", "--threads", "-1")
     assert result.returncode == 2 and "--threads" in result.stderr
+
+
+def _arrays(chain: str) -> list[np.ndarray]:
+    """Eight planted tuples of the chain as writable batch arrays."""
+    rng = np.random.default_rng(5)
+    cases = (
+        plant_many(5, chain, 8) if len(chain) == 1 else [plant_chain(rng, chain) for _ in range(8)]
+    )
+    arrays = [np.array(a, copy=True) for a in as_batch(cases)]
+    assert arrays[2].shape[1] == len(chain)
+    return arrays
+
+
+@pytest.mark.parametrize(
+    ("array", "where", "value", "message"),
+    [
+        (0, (3, 1), np.nan, r"starts\[3\]: values must be finite"),
+        (1, (2, 0), np.inf, r"ends\[2\]: values must be finite"),
+        (2, (5, 0, 0, 2, 1), np.nan, r"triangles\[5, 0\]: values must be finite"),
+        (2, (5, 0, 1, 2), 0.0, r"triangles\[5, 0\]: zero normal at corner 2"),
+        (3, (4, 0), -1.0, r"eta\[4, 0\]: must be finite and > 0"),
+        (3, (4, 0), np.nan, r"eta\[4, 0\]: must be finite and > 0"),
+    ],
+)
+@pytest.mark.parametrize("chain", ["R", "RR"])
+def test_bad_array_rows_are_named_not_solved(chain, array, where, value, message):
+    """A NaN, a zero normal or a bad index ratio in the numpy batch is an error naming its row."""
+    rt = runtime.load()
+    arrays = _arrays(chain)
+    arrays[array][where] = value
+    with pytest.raises(ValueError, match=message):
+        rt.solve_batch(chain, *arrays, precision="double")
+
+
+@pytest.mark.parametrize("chain", ["R", "RR"])
+def test_degenerate_triangle_in_the_batch_is_named(chain):
+    rt = runtime.load()
+    arrays = _arrays(chain)
+    arrays[2][6, 0, 0, 2] = arrays[2][6, 0, 0, 1]  # two equal corners
+    with pytest.raises(ValueError, match=r"triangles\[6, 0\]: zero-area \(degenerate\) triangle"):
+        rt.solve_batch(chain, *arrays, precision="double")
