@@ -123,7 +123,8 @@ std::vector<Query> make_queries(const std::string& chain, const Array& starts, c
         if (!(dot(tri.n[c], tri.n[c]) > 0))
           throw QueryError(where + ": zero normal at corner " + std::to_string(c));
       }
-      const Vec3<double> e1 = tri.p[1] - tri.p[0], e2 = tri.p[2] - tri.p[0], e3 = tri.p[2] - tri.p[1];
+      const Vec3<double> e1 = tri.p[1] - tri.p[0], e2 = tri.p[2] - tri.p[0],
+                         e3 = tri.p[2] - tri.p[1];
       const double longest = std::max({dot(e1, e1), dot(e2, e2), dot(e3, e3)});
       if (!(longest > 0) || !(length(cross(e1, e2)) > 1e-12 * longest))
         throw QueryError(where + ": zero-area (degenerate) triangle");
