@@ -152,11 +152,12 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
       if (letters[i] == 'T') query.eta[i] = index_ratio(scene, ids[i]);
     }
   };
-  // One-vertex chains go through the batch API (SIMD lanes across the tuples of this shading
-  // point, on this thread: the renderer's threads already take the pixels), in flushes of
-  // kFlush tuples whose queries are reused from flush to flush.
+  // One-vertex chains, and longer ones that start with R, go through the batch API (SIMD lanes
+  // across the tuples of this shading point, on this thread: the renderer's threads already take
+  // the pixels), in flushes of kFlush tuples whose queries are reused from flush to flush. Chains
+  // that start with T put their own systems in lanes, tuple by tuple.
   const ChainKernels<double>* kernels = find_chain<double>(letters);
-  const bool batched = k == 1 && kernels && kernels->determinant;
+  const bool batched = kernels && (k == 1 ? kernels->determinant != nullptr : letters[0] == 'R');
   constexpr size_t kFlush = 256;
   thread_local std::vector<Query> pending;
   thread_local std::vector<int> pending_ids;
@@ -178,7 +179,7 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
     for (size_t i = 0; i < answers.size(); ++i)
       for (int p = answers.offsets[i]; p < answers.offsets[i + 1]; ++p) {
         ++counts->paths_found;
-        keep(&pending_ids[i], &answers.vertices[size_t(p)]);
+        keep(&pending_ids[i * size_t(k)], &answers.vertices[size_t(p) * size_t(k)]);
       }
     validation += seconds_now() - t1;
     queued = 0;
@@ -190,9 +191,11 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
       [&](const int* ids) {
         ++counts->tuples_solved;
         if (batched) {
-          if (pending.size() <= queued) pending.resize(queued + 1), pending_ids.resize(queued + 1);
+          if (pending.size() <= queued) pending.resize(queued + 1);
+          pending_ids.resize((queued + 1) * size_t(k));
           fill(pending[queued], ids);
-          pending_ids[queued++] = ids[0];
+          std::copy(ids, ids + k, pending_ids.begin() + std::ptrdiff_t(queued * size_t(k)));
+          ++queued;
           if (queued == kFlush) flush();
           return;
         }
