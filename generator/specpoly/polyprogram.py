@@ -180,6 +180,38 @@ def dense_coefficient_kernel(
     scratch = 0
     statements: list[str] = []
     muls = adds = 0
+    order = _live(program, roots)
+    # Temporaries are reused once their last reader has run: a value's block goes back to a free
+    # list of its size (last in, first out, so the layout is deterministic). Without reuse TT
+    # needs 18k scratch values per system, more than a core's L2 cache in SIMD lanes.
+    last_use: dict[int, int] = {}
+    for position, x in enumerate(order):
+        node = program.nodes[x]
+        if node[0] in ("add", "sub", "mul"):
+            for operand in node[1:3]:
+                last_use[operand] = position
+        elif node[0] == "neg":
+            last_use[node[1]] = position
+    for root in roots:
+        last_use[root] = len(order)
+    free: dict[int, list[int]] = {}
+
+    def allocate(size: int) -> int:
+        nonlocal scratch
+        if free.get(size):
+            return free[size].pop()
+        scratch += size
+        return scratch - size
+
+    def release(position: int, x: int) -> None:
+        node = program.nodes[x]
+        operands = node[1:3] if node[0] in ("add", "sub", "mul") else node[1:2]
+        if node[0] not in ("add", "sub", "mul", "neg"):
+            return
+        for operand in dict.fromkeys(operands):
+            if operand in offsets and last_use.get(operand) == position:
+                size = dense_size(program.degrees[operand])
+                free.setdefault(size, []).append(offsets[operand])
 
     def ref(x: int) -> str:
         node = program.nodes[x]
@@ -194,14 +226,13 @@ def dense_coefficient_kernel(
             return f"in[{names[node[1]]}]"
         return f"s{x}" if program.degrees[x] == 0 else f"(t + {offsets[x]})"
 
-    for x in _live(program, roots):
+    for position, x in enumerate(order):
         node = program.nodes[x]
         kind, degree = node[0], program.degrees[x]
         if kind in ("const", "input"):
             continue
         if kind in ("u", "v"):
-            offsets[x] = scratch
-            scratch += dense_size(1)
+            offsets[x] = allocate(dense_size(1))
             statements.append(f"dense::variable_{kind}(t + {offsets[x]});")
             continue
         if degree == 0:
@@ -212,10 +243,13 @@ def dense_coefficient_kernel(
                 statements.append(f"const Scalar s{x} = {ref(node[1])} {symbol} {ref(node[2])};")
             muls += kind == "mul"
             adds += kind != "mul"
+            release(position, x)
             continue
-        offsets[x] = scratch
-        scratch += dense_size(degree)
+        # The output's block is taken while the operands still hold theirs: out never aliases
+        # an operand, which the dense operations assume (__restrict).
+        offsets[x] = allocate(dense_size(degree))
         out = f"t + {offsets[x]}"
+        release(position, x)
         if kind == "neg":
             statements.append(f"dense::negate<{degree}>({ref(node[1])}, {out});")
             adds += dense_size(degree)
