@@ -21,7 +21,7 @@ struct SystemLanes {
   // b[i * K::kTermsB ..], exactly as the scalar kernel computes them (no contraction into FMA).
   static void coefficients(int count, const S* in, S* a, S* b) {
     constexpr int kW = L::kSize;
-    // Per thread, kept across calls: TT's temporaries are over a megabyte at eight lanes.
+    // Per thread, kept across calls: TT's temporaries are over half a megabyte at eight lanes.
     thread_local std::vector<B> scratch;
     scratch.resize(size_t(K::kScratch) + 1);
     B x[K::kInputCount], ya[K::kTermsA], yb[K::kTermsB];
