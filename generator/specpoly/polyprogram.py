@@ -143,6 +143,13 @@ class DenseKernel:
     op_count: str
 
 
+def _operands(node: tuple) -> tuple[int, ...]:
+    """The nodes an operation reads (none for constants, inputs and the variables)."""
+    if node[0] in ("add", "sub", "mul"):
+        return node[1:3]
+    return node[1:2] if node[0] == "neg" else ()
+
+
 def _live(program: Program, roots: list[int]) -> list[int]:
     live: set[int] = set()
     stack = list(roots)
@@ -151,11 +158,7 @@ def _live(program: Program, roots: list[int]) -> list[int]:
         if x in live:
             continue
         live.add(x)
-        node = program.nodes[x]
-        if node[0] in ("add", "sub", "mul"):
-            stack.extend(node[1:3])
-        elif node[0] == "neg":
-            stack.append(node[1])
+        stack.extend(_operands(program.nodes[x]))
     return sorted(live)
 
 
@@ -186,12 +189,8 @@ def dense_coefficient_kernel(
     # needs 18k scratch values per system, more than a core's L2 cache in SIMD lanes.
     last_use: dict[int, int] = {}
     for position, x in enumerate(order):
-        node = program.nodes[x]
-        if node[0] in ("add", "sub", "mul"):
-            for operand in node[1:3]:
-                last_use[operand] = position
-        elif node[0] == "neg":
-            last_use[node[1]] = position
+        for operand in _operands(program.nodes[x]):
+            last_use[operand] = position
     for root in roots:
         last_use[root] = len(order)
     free: dict[int, list[int]] = {}
@@ -204,11 +203,7 @@ def dense_coefficient_kernel(
         return scratch - size
 
     def release(position: int, x: int) -> None:
-        node = program.nodes[x]
-        operands = node[1:3] if node[0] in ("add", "sub", "mul") else node[1:2]
-        if node[0] not in ("add", "sub", "mul", "neg"):
-            return
-        for operand in dict.fromkeys(operands):
+        for operand in dict.fromkeys(_operands(program.nodes[x])):
             if operand in offsets and last_use.get(operand) == position:
                 size = dense_size(program.degrees[operand])
                 free.setdefault(size, []).append(offsets[operand])
