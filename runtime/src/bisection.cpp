@@ -259,12 +259,13 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
   auto skipped = [&](int system) {
     return approximant && table[size_t(system % bins)][1] < lowest * (1 - 1e-9);
   };
-  // The systems' coefficients in SIMD lanes, a lane per system, where the chain has lanes for
-  // them (the approximant's bins): computed here, before the loop below takes the systems in turn.
+  // Raw kernel outputs computed before the loop below takes the systems in turn: the caller's
+  // for the first system, or those of the approximant's bins, a lane per system.
+  std::vector<const Scalar*> given_a(size_t(systems), nullptr), given_b(size_t(systems), nullptr);
+  if (first_a && !approximant) given_a[0] = first_a, given_b[0] = first_b;
   static const batch::LaneStages<Scalar> lanes = batch::select_stages<Scalar>("auto");
   thread_local std::vector<Scalar> lane_in, lane_a, lane_b;
-  std::vector<int> lane_slot(size_t(systems), -1);
-  if (approximant && k.length > 1 && options.system_lanes) {
+  if (approximant && options.system_lanes) {
     const auto t0 = Clock::now();
     const int chain = chain_index(k.name);
     std::vector<int> active;
@@ -287,20 +288,19 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
                            lane_b.data() + first * size_t(k.terms_b));
     }
     if (done)
-      for (size_t i = 0; i < n; ++i) lane_slot[size_t(active[i])] = int(i);
+      for (size_t i = 0; i < n; ++i) {
+        given_a[size_t(active[i])] = lane_a.data() + i * size_t(k.terms_a);
+        given_b[size_t(active[i])] = lane_b.data() + i * size_t(k.terms_b);
+      }
     s.result.stats.seconds_coefficients += std::chrono::duration<double>(Clock::now() - t0).count();
   }
   for (int system = 0; system < systems; ++system) {
     if (skipped(system)) continue;
     ++s.result.stats.systems;
     const auto t0 = Clock::now();
-    if (system == 0 && first_a && !approximant) {
-      std::copy_n(first_a, k.terms_a, s.a);
-      std::copy_n(first_b, k.terms_b, s.b);
-      phases.normalise(s);
-    } else if (const int slot = lane_slot[size_t(system)]; slot >= 0) {
-      std::copy_n(lane_a.data() + size_t(slot) * size_t(k.terms_a), k.terms_a, s.a);
-      std::copy_n(lane_b.data() + size_t(slot) * size_t(k.terms_b), k.terms_b, s.b);
+    if (given_a[size_t(system)]) {
+      std::copy_n(given_a[size_t(system)], k.terms_a, s.a);
+      std::copy_n(given_b[size_t(system)], k.terms_b, s.b);
       phases.normalise(s);
     } else {
       std::copy(packed, packed + k.input_count, s.in);
