@@ -242,6 +242,13 @@ void add_times(BatchTimes& into, const BatchTimes& t) {
   into.validation_scalar += t.validation_scalar;
 }
 
+// The threads' times summed into *times, when asked for.
+void collect_times(tbb::combinable<BatchTimes>& spent, BatchTimes* times) {
+  if (!times) return;
+  *times = BatchTimes{};
+  spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
+}
+
 int concurrency(int threads) {
   return threads > 0 ? threads
                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -393,10 +400,7 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
         t.tuples += long(count);
       }
     });
-    if (times) {
-      *times = BatchTimes{};
-      spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
-    }
+    collect_times(spent, times);
     return join(pieces, length);
   }
   Phases<Scalar> check(queries[0], options);  // the query errors of solve(), before any thread
@@ -413,10 +417,7 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
     }
     add_times(spent.local(), w.times);
   });
-  if (times) {
-    *times = BatchTimes{};
-    spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
-  }
+  collect_times(spent, times);
   return join(pieces, length);
 }
 
