@@ -152,12 +152,9 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
       if (letters[i] == 'T') query.eta[i] = index_ratio(scene, ids[i]);
     }
   };
-  // One-vertex chains, and longer ones that start with R, go through the batch API (SIMD lanes
-  // across the tuples of this shading point, on this thread: the renderer's threads already take
-  // the pixels), in flushes of kFlush tuples whose queries are reused from flush to flush. Chains
-  // that start with T put their own systems in lanes, tuple by tuple.
-  const ChainKernels<double>* kernels = find_chain<double>(letters);
-  const bool batched = kernels && (k == 1 ? kernels->determinant != nullptr : letters[0] == 'R');
+  // Tuples go through the batch API (SIMD lanes across the tuples of this shading point, where
+  // the chain has them, on this thread: the renderer's threads already take the pixels), in
+  // flushes of kFlush tuples whose queries are reused from flush to flush.
   constexpr size_t kFlush = 256;
   thread_local std::vector<Query> pending;
   thread_local std::vector<int> pending_ids;
@@ -172,7 +169,8 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
     try {
       answers = solve_batch_paths(pending.data(), queued, Precision::kDouble, Options{}, options);
     } catch (const QueryError&) {
-      answers = BatchPaths{};  // as solve() below: a batch the solver cannot take has no path
+      // The solver's errors are the chain's (no generated kernels, say): no tuple has a path.
+      answers = BatchPaths{};
     }
     const double t1 = seconds_now();
     solving += t1 - t0;
@@ -184,34 +182,17 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
     validation += seconds_now() - t1;
     queued = 0;
   };
-  Query query;
   TraversalStats traversal;
   set.enumerate(
       letters, light, end,
       [&](const int* ids) {
         ++counts->tuples_solved;
-        if (batched) {
-          if (pending.size() <= queued) pending.resize(queued + 1);
-          pending_ids.resize((queued + 1) * size_t(k));
-          fill(pending[queued], ids);
-          std::copy(ids, ids + k, pending_ids.begin() + std::ptrdiff_t(queued * size_t(k)));
-          ++queued;
-          if (queued == kFlush) flush();
-          return;
-        }
-        const double t0 = seconds_now();
-        fill(query, ids);
-        Result result;
-        try {
-          result = solve(query, Precision::kDouble);
-        } catch (const QueryError&) {
-          // A tuple the solver cannot take (say, a triangle degenerate in double) has no path.
-        }
-        const double t1 = seconds_now();
-        solving += t1 - t0;
-        counts->paths_found += static_cast<long long>(result.paths.size());
-        for (const Path& p : result.paths) keep(ids, p.vertices.data());
-        validation += seconds_now() - t1;
+        if (pending.size() <= queued) pending.resize(queued + 1);
+        pending_ids.resize((queued + 1) * size_t(k));
+        fill(pending[queued], ids);
+        std::copy(ids, ids + k, pending_ids.begin() + std::ptrdiff_t(queued * size_t(k)));
+        ++queued;
+        if (queued == kFlush) flush();
       },
       &traversal);
   flush();
