@@ -11,6 +11,7 @@
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
 #include "specpoly/reduced_resultant.hpp"
+#include "specpoly/root_rules.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/validate.hpp"
 
@@ -189,13 +190,18 @@ template <typename Scalar>
 void Phases<Scalar>::roots(TupleState<Scalar>& s) const {
   s.v_count = 0;
   if (s.det_degree < 1) return;
-  const Scalar slack = Scalar(inside_tolerance_);
+  // Isolated in double, with this precision's tangency band (root_rules.hpp).
+  const double slack = double(Scalar(inside_tolerance_));
+  const double touch = det_touch_tolerance<Scalar>();
+  double det[Capacity::kReducedDetDegree + 1], v_roots[Capacity::kReducedDetDegree];
+  for (int k = 0; k <= s.det_degree; ++k) det[k] = double(s.det[k]);
   // The generated degree gets its own, smaller instantiation: scratch sized to the degree.
   s.v_count = s.det_degree <= Capacity::kDetDegree
-                  ? find_roots<Capacity::kDetDegree>(s.det, s.det_degree, -slack, Scalar(1) + slack,
-                                                     s.v_roots)
-                  : find_roots<Capacity::kReducedDetDegree>(s.det, s.det_degree, -slack,
-                                                            Scalar(1) + slack, s.v_roots);
+                  ? find_roots<Capacity::kDetDegree>(det, s.det_degree, -slack, 1 + slack, v_roots,
+                                                     0.0, touch)
+                  : find_roots<Capacity::kReducedDetDegree>(det, s.det_degree, -slack, 1 + slack,
+                                                            v_roots, 0.0, touch);
+  for (int r = 0; r < s.v_count; ++r) s.v_roots[r] = Scalar(v_roots[r]);
   s.result.stats.v_roots = s.v_count;
   int degree = s.det_degree;
   while (degree > 0 && s.det[degree] == Scalar(0)) --degree;

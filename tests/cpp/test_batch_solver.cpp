@@ -155,9 +155,11 @@ TYPED_TEST(BatchSolver, LanesCarryTheSolveAndFlatAnswersMatch) {
     ASSERT_EQ(times.tuples, long(queries.size()));
     EXPECT_LT(times.validation_scalar, long(queries.size()) / 50) << chain;
     EXPECT_LT(times.reduced, long(queries.size()) / 50) << chain;
-    // Float determinants sit closer to their rounding noise: more lanes need find_roots.
-    EXPECT_LT(times.roots_scalar, long(queries.size()) / (precision == Precision::kFloat ? 2 : 8))
-        << chain;
+    // Float determinants are isolated in double lanes, but with float's wider tangency band
+    // (root_rules.hpp): more lanes need find_roots (T: one in eight; one in four when the
+    // isolation was in float).
+    EXPECT_LT(times.roots_scalar, long(queries.size()) / (precision == Precision::kFloat ? 5 : 8))
+        << chain << " " << times.roots_scalar;
     const auto listed = solve_batch(queries, precision);
     ASSERT_EQ(flat.size(), listed.size());
     ASSERT_EQ(flat.offsets.size(), listed.size() + 1);

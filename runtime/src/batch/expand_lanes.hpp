@@ -5,12 +5,14 @@
 #pragma once
 
 #include <limits>
+#include <type_traits>
 
 #include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
 #include "batch/pack_lanes.hpp"
 #include "batch/system_lanes.hpp"
 #include "registry.hpp"
+#include "specpoly/root_rules.hpp"
 #include "specpoly/simd/lane_roots.hpp"
 #include "specpoly/simd/lanes.hpp"
 
@@ -92,16 +94,32 @@ struct ExpandLanes {
     for (int k = 0; k <= K::kDetDegree; ++k) Io::store(det[k], blk.det, k);
   }
 
+  // det R(v)'s roots are isolated in double lanes with this precision's tangency band, as
+  // Phases::roots isolates them (root_rules.hpp).
   static void roots(LaneBlock<S>& blk) {
-    B det[K::kDetDegree + 1];
-    for (int k = 0; k <= K::kDetDegree; ++k) det[k] = Io::load(blk.det, k);
-    const B slack(blk.slack);
-    simd::LaneRootsOut<B, K::kDetDegree> out;
-    simd::lane_roots<K::kDetDegree>(det, -slack, B(1) + slack, out);
-    for (int i = 0; i < L::kSize; ++i) {
-      blk.root_count[i] = out.count[i];
-      for (int r = 0; r < out.count[i]; ++r) blk.roots[i][r] = out.roots[i][r];
-      if (out.fallback[i]) blk.flags[i] |= kLaneRootsScalar;
+    if constexpr (std::is_same_v<S, float>)
+      roots_in<typename simd::DoubleLanes<B>::type>(blk);
+    else
+      roots_in<B>(blk);
+  }
+
+  template <typename D>
+  static void roots_in(LaneBlock<S>& blk) {
+    using LD = simd::Lanes<D>;
+    using SD = typename LD::Scalar;
+    for (int base = 0; base < L::kSize; base += LD::kSize) {
+      D det[K::kDetDegree + 1];
+      for (int k = 0; k <= K::kDetDegree; ++k) det[k] = LD::load(blk.det + k * blk.lanes + base);
+      const D slack = D(SD(blk.slack));
+      simd::LaneRootsOut<D, K::kDetDegree> out;
+      simd::lane_roots<K::kDetDegree>(det, -slack, D(SD(1)) + slack, out,
+                                      SD(det_touch_tolerance<S>()));
+      for (int i = 0; i < LD::kSize; ++i) {
+        const int lane = base + i;
+        blk.root_count[lane] = out.count[i];
+        for (int r = 0; r < out.count[i]; ++r) blk.roots[lane][r] = S(out.roots[i][r]);
+        if (out.fallback[i]) blk.flags[lane] |= kLaneRootsScalar;
+      }
     }
   }
 };

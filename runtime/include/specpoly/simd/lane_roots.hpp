@@ -28,12 +28,10 @@ namespace specpoly::simd {
 
 // Depth of the midpoint subdivision: at most 2^depth pieces of [lo, hi], split only where some
 // lane is unsettled. Finer pieces separate closer roots (fewer fallback lanes, each of which costs
-// find_roots about half a batch of lanes here). In double, 2^5 pieces leave 3.0% of det R(v)'s
-// lanes to find_roots (2^4: 5.7%, 2^6: 1.6%, for a few % more here per level, but deeper levels
-// make GCC misjudge find_roots' bounds where both are inlined); in float, rounding noise blocks
-// settling below 2^4 pieces anyway, and deeper levels only cost.
-template <typename S>
-inline constexpr int kLaneRootDepth = std::numeric_limits<S>::digits > 24 ? 5 : 4;
+// find_roots about half a batch of lanes here). 2^5 pieces leave 3.0% of det R(v)'s lanes to
+// find_roots (2^4: 5.7%, 2^6: 1.6%, for a few % more here per level, but deeper levels make GCC
+// misjudge find_roots' bounds where both are inlined).
+inline constexpr int kLaneRootDepth = 5;
 
 template <typename B, int N>
 struct LaneRootsOut {
@@ -161,6 +159,7 @@ struct Subdivision {
   B noise;        // rounding of a coefficient
   B slope_noise;  // rounding of a difference of coefficients
   B band_max;     // the tangency band (below) at the end of [lo, hi] farthest from 0, and more
+  B touch;        // the band's width relative to the term size
   B lo, width;
   const B* abs_p;  // |p_i|: find_roots' tangency band is 64 eps sum |p_i| |x|^i
   B a[N], b[N], fa[N], x[N];
@@ -179,7 +178,7 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
   using M = typename L::Mask;
   using S = typename L::Scalar;
   const B one(1), zero(0), half(0.5);
-  constexpr int kParts = 1 << (kLaneRootDepth<S> - Depth);
+  constexpr int kParts = 1 << (kLaneRootDepth - Depth);
   // With no coefficient zero, sum sg_i sg_{i+1} = N - 2 V over the signs sg_i = +-1 (exact).
   B sg[N + 1];
   B min_abs = L::abs(q[0]);
@@ -205,7 +204,7 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
     const B far = L::max(L::abs(x0), L::abs(x1));
     B terms = s.abs_p[N];
     for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, s.abs_p[i]);
-    const B band = L::max(s.noise, B(S(64) * std::numeric_limits<S>::epsilon()) * terms);
+    const B band = L::max(s.noise, s.touch * terms);
     in_band = min_abs <= band;
   }
   M monotonic = L::none();
@@ -286,11 +285,14 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
 
 // The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
 // are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
-// all-zero coefficients have no roots.
+// all-zero coefficients have no roots. touch is find_roots' touch_tol (negative: 64 eps).
 template <int N, typename B>
-void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
+void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out,
+                typename Lanes<B>::Scalar touch = -1) {
   static_assert(N >= 1, "degree at least 1");
   using L = Lanes<B>;
+  // det R(v) is isolated in double whatever the solver's precision (root_rules.hpp).
+  static_assert(std::is_same<typename L::Scalar, double>::value, "double lanes");
   using M = typename L::Mask;
   using S = typename L::Scalar;
   constexpr int W = L::kSize;
@@ -339,8 +341,8 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   // Coefficients this close to zero may have the wrong sign: the conversion errs by about
   // (N + 1) eps times the largest coefficient, and each halving adds a rounding.
   //
-  // find_roots also reports tangential roots: extrema where |p| is within 64 eps of the term
-  // size sum |p_i| |x|^i, with or without a sign change next to them. A piece may only be
+  // find_roots also reports tangential roots: extrema where |p| is within touch (64 eps) of the
+  // term size sum |p_i| |x|^i, with or without a sign change next to them. A piece may only be
   // settled here if it cannot hold such an extremum: either all its coefficients clear that
   // band (the smallest one bounds |p| from below), or it has one root and p is monotonic on it
   // (the differences of consecutive coefficients, p' in Bernstein form up to a positive factor,
@@ -349,14 +351,15 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   B abs_p[N + 1];
   for (int i = 0; i <= N; ++i) abs_p[i] = L::abs(p[i]);
   detail::Subdivision<B, N> sub;
-  sub.noise = B(S(16 * (N + 1 + kLaneRootDepth<S>)) * eps) * scale;
+  sub.touch = B(touch >= S(0) ? touch : S(64) * eps);
+  sub.noise = B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale;
   sub.slope_noise = B(2) * sub.noise;
   {
     // Above the band of every piece: the margin covers the rounding of the pieces' ends.
     const B far = L::max(L::abs(lo), L::abs(hi)) * B(S(1) + S(1) / S(64));
     B terms = abs_p[N];
     for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, abs_p[i]);
-    sub.band_max = L::max(sub.noise, B(S(64) * eps) * terms);
+    sub.band_max = L::max(sub.noise, sub.touch * terms);
   }
   sub.lo = lo;
   sub.width = width;
@@ -366,7 +369,7 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   for (int j = 0; j < N; ++j) sub.a[j] = sub.b[j] = sub.x[j] = lo, sub.fa[j] = one;
   sub.count = zero;
   sub.slots = 0;
-  detail::subdivide<N, kLaneRootDepth<S>, 0>(top, sub);
+  detail::subdivide<N, kLaneRootDepth, 0>(top, sub);
 
   alignas(64) S count_s[W];
   alignas(64) bool unsure_s[W];
@@ -380,57 +383,16 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out) {
   // A Newton step of size dx leaves an error of about C dx^2: stopping once dx is below
   // sqrt(eps) / 16 returns roots accurate to rounding for all but clustered roots (whose accuracy
   // rounding limits anyway); the candidate polish on (a, b) follows regardless.
-  if constexpr (std::is_same<S, float>::value) {
-    // Float lanes refine in double: a float Horner sum is noise over a band as wide as 1e-4
-    // around the roots of flat polynomials (det T(v)), where the steps of float Newton wander
-    // and the candidate polish may then miss the root.
-    using D = typename L::Wide;
-    using LD = Lanes<D>;
-    constexpr int WD = LD::kSize;
-    alignas(64) float pf[N + 1][W], af[N][W], bf[N][W], faf[N][W], xf[N][W], cf[W], rf[W];
-    for (int i = 0; i <= N; ++i) L::store(p[i], pf[i]);
-    for (int j = 0; j < sub.slots; ++j) {
-      L::store(sub.a[j], af[j]);
-      L::store(sub.b[j], bf[j]);
-      L::store(sub.fa[j], faf[j]);
-      L::store(sub.x[j], xf[j]);
-    }
-    L::store(sub.count, cf);
-    L::store(rmax, rf);
-    const double eps_d = std::numeric_limits<double>::epsilon();
-    for (int l0 = 0; l0 < W; l0 += WD) {
-      D pd[N + 1], dpd[N], ad[N], bd[N], fad[N], xd[N];
-      for (int i = 0; i <= N; ++i) pd[i] = LD::load(pf[i] + l0);
-      for (int i = 0; i < N; ++i) dpd[i] = pd[i + 1] * D(double(i + 1));
-      for (int j = 0; j < sub.slots; ++j) {
-        ad[j] = LD::load(af[j] + l0);
-        bd[j] = LD::load(bf[j] + l0);
-        fad[j] = LD::load(faf[j] + l0);
-        xd[j] = LD::load(xf[j] + l0);
-      }
-      const D rmax_d = LD::load(rf + l0);
-      detail::lockstep_newton<N, N>(pd, dpd, ad, bd, fad, LD::load(cf + l0), sub.slots,
-                                    D(std::sqrt(eps_d) * 0.0625) * rmax_d, D(16 * eps_d) * rmax_d,
-                                    xd);
-      for (int j = 0; j < sub.slots; ++j) {
-        alignas(64) double xs[WD];
-        LD::store(xd[j], xs);
-        for (int l = 0; l < WD; ++l)
-          if (j < out.count[l0 + l]) out.roots[l0 + l][out.count[l0 + l] - 1 - j] = float(xs[l]);
-      }
-    }
-  } else {
-    B dp[N];
-    for (int i = 0; i < N; ++i) dp[i] = p[i + 1] * B(S(i + 1));
-    const B tol = B(std::sqrt(eps) * S(0.0625)) * rmax;
-    detail::lockstep_newton<N, N>(p, dp, sub.a, sub.b, sub.fa, sub.count, sub.slots, tol,
-                                  B(S(16) * eps) * rmax, sub.x);
-    for (int j = 0; j < sub.slots; ++j) {
-      alignas(64) S xs[W];
-      L::store(sub.x[j], xs);
-      for (int l = 0; l < W; ++l)
-        if (j < out.count[l]) out.roots[l][out.count[l] - 1 - j] = xs[l];
-    }
+  B dp[N];
+  for (int i = 0; i < N; ++i) dp[i] = p[i + 1] * B(S(i + 1));
+  const B tol = B(std::sqrt(eps) * S(0.0625)) * rmax;
+  detail::lockstep_newton<N, N>(p, dp, sub.a, sub.b, sub.fa, sub.count, sub.slots, tol,
+                                B(S(16) * eps) * rmax, sub.x);
+  for (int j = 0; j < sub.slots; ++j) {
+    alignas(64) S xs[W];
+    L::store(sub.x[j], xs);
+    for (int l = 0; l < W; ++l)
+      if (j < out.count[l]) out.roots[l][out.count[l] - 1 - j] = xs[l];
   }
 }
 

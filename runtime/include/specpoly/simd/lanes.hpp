@@ -17,7 +17,6 @@ template <typename B, typename = void>
 struct Lanes {
   using Scalar = B;
   using Mask = bool;
-  using Wide = double;  // lanes of double precision, as many or twice as many per value
   static constexpr int kSize = 1;
   // U may be narrower than Scalar (float into double lanes): the load converts.
   template <typename U>
@@ -46,7 +45,6 @@ template <typename B>
 struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   using Scalar = typename B::value_type;
   using Mask = typename B::batch_bool_type;
-  using Wide = xsimd::batch<double, typename B::arch_type>;
   static constexpr int kSize = static_cast<int>(B::size);
   template <typename U>
   static B load(const U* p) {

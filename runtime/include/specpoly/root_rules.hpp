@@ -1,0 +1,22 @@
+// How the roots of det R(v) are isolated: shared by the scalar root phase (Phases::roots) and the
+// batched root stage, which must decide alike. Constants only, so that the per-architecture
+// translation units can include it.
+#pragma once
+
+#include <limits>
+
+namespace specpoly {
+
+// det R(v) is isolated in double whatever the solver's precision. Float's coefficients are exact
+// in double, and float arithmetic alone blurred the sign of det R over so wide a band around its
+// roots that 10% (R) to 25% (T) of float tuples fell back from the lanes to find_roots.
+//
+// A tangential root (an extremum that rounding lifted off zero, two paths about to merge) is
+// found within the band of the precision that computed the coefficients: float's is 2^29 times
+// double's, and dropping it to double's lost planted T paths in float.
+template <typename Scalar>
+constexpr double det_touch_tolerance() {
+  return 64.0 * double(std::numeric_limits<Scalar>::epsilon());
+}
+
+}  // namespace specpoly
