@@ -130,9 +130,9 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       exponent += ((bits >> L::kBits) & L::kExponentMask) - L::kBias;
       bits = (bits & ~(I{} + (L::kExponentMask << L::kBits))) | (I{} + (Int(L::kBias) << L::kBits));
       std::memcpy(&mantissa, &bits, sizeof bits);
-      // A local copy of the pivot row cannot alias the rows it updates: one load per update.
-      V pivot_row[kMaxOrder];
-      for (int j = k + 1; j < n; ++j) pivot_row[j] = row[k][j];
+      // Read in place: each entry is loaded once per pass below anyway, and a copy of the row
+      // became a `rep movs` whose start-up cost 5% of the elimination.
+      const V* pivot_row = row[k];
       const V inverse = Scalar(1) / pivot;
       // Four rows per pass over the pivot row: its loads and the loop's overhead are shared, and
       // every entry is updated by the same operation as one row at a time.
