@@ -19,6 +19,7 @@ add_compile_options(-fno-math-errno)
 add_library(specpoly_runtime STATIC
   src/chain_table.cpp
   src/solver.cpp
+  src/query_check.cpp
   src/validate.cpp
   src/reduced_resultant.cpp
   src/bench.cpp

@@ -99,41 +99,21 @@ std::vector<Query> make_queries(const std::string& chain, const Array& starts, c
     throw QueryError(
         "batch: arrays must be starts (N,3), ends (N,3), triangles (N,k,2,3,3), eta (N,k)");
   std::vector<Query> queries(static_cast<size_t>(n));
-  // The checks parse_query (query.py) makes of a JSON query, here for arrays: a bad row is
-  // named, not solved into a silently empty answer.
-  auto finite = [](const Vec3<double>& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-  };
+  // Values are checked by the solve (check_query_geometry), which names a bad row as these arrays
+  // do: starts[i], triangles[i, k], eta[i, k].
   for (py::ssize_t i = 0; i < n; ++i) {
     Query& q = queries[static_cast<size_t>(i)];
-    const std::string row = "[" + std::to_string(i) + "]";
     q.chain = chain;
     q.start = {s(i, 0), s(i, 1), s(i, 2)};
     q.end = {e(i, 0), e(i, 1), e(i, 2)};
-    if (!finite(q.start)) throw QueryError("starts" + row + ": values must be finite");
-    if (!finite(q.end)) throw QueryError("ends" + row + ": values must be finite");
     for (py::ssize_t k = 0; k < t.shape(1); ++k) {
-      const std::string where = "triangles[" + std::to_string(i) + ", " + std::to_string(k) + "]";
       Triangle tri;
       for (int c = 0; c < 3; ++c) {
         tri.p[c] = {t(i, k, 0, c, 0), t(i, k, 0, c, 1), t(i, k, 0, c, 2)};
         tri.n[c] = {t(i, k, 1, c, 0), t(i, k, 1, c, 1), t(i, k, 1, c, 2)};
-        if (!finite(tri.p[c]) || !finite(tri.n[c]))
-          throw QueryError(where + ": values must be finite");
-        if (!(dot(tri.n[c], tri.n[c]) > 0))
-          throw QueryError(where + ": zero normal at corner " + std::to_string(c));
       }
-      const Vec3<double> e1 = tri.p[1] - tri.p[0], e2 = tri.p[2] - tri.p[0],
-                         e3 = tri.p[2] - tri.p[1];
-      const double longest = std::max({dot(e1, e1), dot(e2, e2), dot(e3, e3)});
-      if (!(longest > 0) || !(length(cross(e1, e2)) > 1e-12 * longest))
-        throw QueryError(where + ": zero-area (degenerate) triangle");
-      const double ratio = h(i, k);
-      if (!std::isfinite(ratio) || !(ratio > 0))
-        throw QueryError("eta[" + std::to_string(i) + ", " + std::to_string(k) +
-                         "]: must be finite and > 0, got " + std::to_string(ratio));
       q.triangles.push_back(tri);
-      q.eta.push_back(ratio);
+      q.eta.push_back(h(i, k));
     }
   }
   return queries;

@@ -24,6 +24,7 @@
 #include "specpoly/chain_table.hpp"
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
+#include "specpoly/query_check.hpp"
 #include "specpoly/solver.hpp"
 
 namespace specpoly {
@@ -324,6 +325,7 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
   const std::string& chain = queries[0].chain;
   for (size_t i = 1; i < n; ++i)
     if (queries[i].chain != chain) throw QueryError("chain: a batch holds one chain type");
+  for (size_t i = 0; i < n; ++i) check_query_geometry(queries[i], long(i));
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(chain);
   const int length = static_cast<int>(chain.size());
   // arch "none": the scalar solver tuple by tuple (over threads), the baseline of the lanes.

@@ -6,6 +6,7 @@
 
 #include "specpoly/bisection.hpp"
 #include "specpoly/phases.hpp"
+#include "specpoly/query_check.hpp"
 
 namespace specpoly {
 namespace {
@@ -93,6 +94,7 @@ BenchResult bench_bisection(const std::vector<Query>& queries, const Options& op
 
 template <typename Scalar>
 BenchResult bench_typed(const std::vector<Query>& queries, const Options& options, int repeats) {
+  for (size_t i = 0; i < queries.size(); ++i) check_query_geometry(queries[i], long(i));
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(queries.at(0).chain);
   if (kernels && (!kernels->determinant || options.solver == Solver::kBisection ||
                   options.solver == Solver::kQz))

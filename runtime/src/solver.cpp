@@ -10,6 +10,7 @@
 #include "specpoly/pack_geometry.hpp"
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
+#include "specpoly/query_check.hpp"
 #include "specpoly/reduced_resultant.hpp"
 #include "specpoly/root_rules.hpp"
 #include "specpoly/roots.hpp"
@@ -303,6 +304,7 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
 template <typename Scalar>
 Result solve(const Query& query, const Options& options) {
   Phases<Scalar> phases(query, options);
+  check_query_geometry(query);
   TupleState<Scalar> state;
   phases.pack(state);
   const bool expand = options.solver == Solver::kExpand ||

@@ -318,3 +318,48 @@ void expect_lanes_independent() {
 TEST(LaneRoots, LaneAnswersDoNotDependOnTheBatch) { expect_lanes_independent<double>(); }
 
 }  // namespace
+
+// Bad geometry is an error naming its field, in a single solve and in a batch (where the field
+// is named as the Python batch arrays are), not a silently empty "degenerate" answer.
+TEST(BatchSolverChains, BadGeometryIsNamedNotSolved) {
+  const auto good = tuples("R", 6, true, 2);
+  auto expect_error = [](const std::vector<Query>& queries, const std::string& message) {
+    try {
+      solve_batch(queries, Precision::kDouble);
+      ADD_FAILURE() << "no error for " << message;
+    } catch (const QueryError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(message, 0), 0u) << e.what();
+    }
+  };
+  auto bad = good;
+  bad[3].start.y = std::nan("");
+  expect_error(bad, "starts[3]: values must be finite");
+  bad = good;
+  bad[4].end.x = INFINITY;
+  expect_error(bad, "ends[4]: values must be finite");
+  bad = good;
+  bad[2].triangles[0].n[1] = Vec3<double>{0, 0, 0};
+  expect_error(bad, "triangles[2, 0]: zero normal at corner 1");
+  bad = good;
+  bad[5].triangles[0].p[2] = bad[5].triangles[0].p[0];
+  expect_error(bad, "triangles[5, 0]: zero-area (degenerate) triangle");
+  bad = good;
+  bad[1].eta[0] = 0;
+  expect_error(bad, "eta[1, 0]: must be finite and > 0");
+  Query one = good[0];
+  one.triangles[0].p[0].z = std::nan("");
+  try {
+    solve<double>(one);
+    ADD_FAILURE() << "no error for a NaN corner";
+  } catch (const QueryError& e) {
+    EXPECT_STREQ(e.what(), "triangles[0]: values must be finite");
+  }
+  // The good tuples still solve, as one by one.
+  const auto answers = solve_batch(good, Precision::kDouble);
+  size_t paths = 0;
+  for (size_t i = 0; i < good.size(); ++i) {
+    EXPECT_EQ(answers[i].paths.size(), solve<double>(good[i]).paths.size());
+    paths += answers[i].paths.size();
+  }
+  EXPECT_GT(paths, 0u);
+}
