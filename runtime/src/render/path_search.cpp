@@ -170,6 +170,8 @@ std::vector<FoundPath> find_paths(const Scene& scene, const EmbreeScene& rays,
       answers = solve_batch_paths(pending.data(), queued, Precision::kDouble, Options{}, options);
     } catch (const QueryError&) {
       // The solver's errors are the chain's (no generated kernels, say): no tuple has a path.
+      // Geometry errors cannot arise: scenes drop zero-area triangles and reject zero normals
+      // with the solver's own criteria (scene/meshes.py, query_check.cpp).
       answers = BatchPaths{};
     }
     const double t1 = seconds_now();
