@@ -49,8 +49,12 @@ std::vector<Query> tuples(const std::string& chain, int count, bool planted, uns
       const Vec3<double> d_in = normalize(x - q.start);
       const double ratio = index_ratio(t, q.start, x, q.eta[0]);
       Vec3<double> d_out;
-      if (!specular_direction(chain[0], d_in, surface_normal(t, u, v), ratio, d_out)) continue;
+      if (!specular_direction(chain[0], d_in, normalize(surface_normal(t, u, v)), ratio, d_out))
+        continue;
       q.end = x + d_out * (0.5 + 3 * unit(rng));
+      // A planted path is one the physics check accepts (a perturbed normal can send the ray
+      // through the triangle's own plane).
+      if (!check_vertex(chain[0], q.start, x, q.end, t, u, v, q.eta[0], 1e-9).valid) continue;
     } else {
       q.end = Vec3<double>{3 * sym(rng), 3 * sym(rng), 3 * sym(rng)};
     }
@@ -68,7 +72,8 @@ double position_tolerance() {
 }
 
 template <typename Scalar>
-void expect_same(const std::vector<Query>& queries, const BatchOptions& batch) {
+void expect_same(const std::vector<Query>& queries, const BatchOptions& batch,
+                 bool planted = false) {
   const Precision precision =
       sizeof(Scalar) == sizeof(float) ? Precision::kFloat : Precision::kDouble;
   const std::vector<Result> batched = solve_batch(queries, precision, Options{}, batch);
@@ -87,6 +92,10 @@ void expect_same(const std::vector<Query>& queries, const BatchOptions& batch) {
       EXPECT_NEAR(a.v, b.v, position_tolerance<Scalar>()) << "tuple " << i;
     }
     EXPECT_EQ(batched[i].stats.degenerate, scalar.stats.degenerate);
+    // Double finds every planted path (float misses a few ill-conditioned T ones).
+    if (planted && sizeof(Scalar) == sizeof(double)) {
+      EXPECT_GE(batched[i].paths.size(), 1u) << queries[i].chain << " tuple " << i;
+    }
     EXPECT_EQ(batched[i].stats.bezout_size, scalar.stats.bezout_size);
     paths += long(scalar.paths.size());
   }
@@ -117,7 +126,7 @@ TYPED_TEST(BatchSolver, SameAnswersAsScalarOnPlantedTuples) {
       BatchOptions b;
       b.arch = arch;
       b.threads = 1;
-      expect_same<TypeParam>(queries, b);
+      expect_same<TypeParam>(queries, b, true);
     }
   }
 }
