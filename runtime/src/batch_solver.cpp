@@ -353,7 +353,8 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
     // Tuple by tuple (bisection, QZ, or a chain without unrolled kernels), still over threads.
     parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
       BatchPaths& out = piece(task, begin, end);
-      for (size_t i = begin; i < end; ++i) append_result(out, solve<Scalar>(queries[i], options));
+      for (size_t i = begin; i < end; ++i)
+        append_result(out, solve_checked<Scalar>(queries[i], options));
     });
     return join(pieces, length);
   }

@@ -301,10 +301,12 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   for (const FoundVertex& p : s.found) s.result.paths.push_back(Path{{p.vertex}, p.residual});
 }
 
+namespace {
+
 template <typename Scalar>
-Result solve(const Query& query, const Options& options) {
-  Phases<Scalar> phases(query, options);
-  check_query_geometry(query);
+Result solve_phases(const Query& query, const Options& options, bool check_geometry) {
+  Phases<Scalar> phases(query, options);  // the chain's errors come first
+  if (check_geometry) check_query_geometry(query);
   TupleState<Scalar> state;
   phases.pack(state);
   const bool expand = options.solver == Solver::kExpand ||
@@ -321,6 +323,18 @@ Result solve(const Query& query, const Options& options) {
   return state.result;
 }
 
+}  // namespace
+
+template <typename Scalar>
+Result solve(const Query& query, const Options& options) {
+  return solve_phases<Scalar>(query, options, true);
+}
+
+template <typename Scalar>
+Result solve_checked(const Query& query, const Options& options) {
+  return solve_phases<Scalar>(query, options, false);
+}
+
 Result solve(const Query& query, Precision precision, const Options& options) {
   return precision == Precision::kFloat ? solve<float>(query, options)
                                         : solve<double>(query, options);
@@ -330,5 +344,7 @@ template class Phases<float>;
 template class Phases<double>;
 template Result solve<float>(const Query&, const Options&);
 template Result solve<double>(const Query&, const Options&);
+template Result solve_checked<float>(const Query&, const Options&);
+template Result solve_checked<double>(const Query&, const Options&);
 
 }  // namespace specpoly

@@ -78,4 +78,9 @@ class Phases {
   double inside_tolerance_, law_tolerance_;
 };
 
+// solve() of a query whose geometry the caller has checked (check_query_geometry): the batch API
+// checks a whole batch before its threads start, and then solves tuple by tuple.
+template <typename Scalar>
+Result solve_checked(const Query& query, const Options& options);
+
 }  // namespace specpoly

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <limits>
-#include <type_traits>
 
 #include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
@@ -94,26 +93,17 @@ struct ExpandLanes {
     for (int k = 0; k <= K::kDetDegree; ++k) Io::store(det[k], blk.det, k);
   }
 
-  // det R(v)'s roots are isolated in double lanes with this precision's tangency band, as
-  // Phases::roots isolates them (root_rules.hpp).
+  // det R(v)'s roots are isolated in double lanes (this architecture's, B itself in double) with
+  // this precision's tangency band, as Phases::roots isolates them (root_rules.hpp).
   static void roots(LaneBlock<S>& blk) {
-    if constexpr (std::is_same_v<S, float>)
-      roots_in<typename simd::DoubleLanes<B>::type>(blk);
-    else
-      roots_in<B>(blk);
-  }
-
-  template <typename D>
-  static void roots_in(LaneBlock<S>& blk) {
+    using D = typename simd::DoubleLanes<B>::type;
     using LD = simd::Lanes<D>;
-    using SD = typename LD::Scalar;
     for (int base = 0; base < L::kSize; base += LD::kSize) {
       D det[K::kDetDegree + 1];
       for (int k = 0; k <= K::kDetDegree; ++k) det[k] = LD::load(blk.det + k * blk.lanes + base);
-      const D slack = D(SD(blk.slack));
+      const D slack = D(double(blk.slack));
       simd::LaneRootsOut<D, K::kDetDegree> out;
-      simd::lane_roots<K::kDetDegree>(det, -slack, D(SD(1)) + slack, out,
-                                      SD(det_touch_tolerance<S>()));
+      simd::lane_roots<K::kDetDegree>(det, -slack, D(1.0) + slack, out, det_touch_tolerance<S>());
       for (int i = 0; i < LD::kSize; ++i) {
         const int lane = base + i;
         blk.root_count[lane] = out.count[i];
