@@ -5,6 +5,7 @@
 #pragma once
 
 #include <limits>
+#include <new>
 
 #include "batch/candidate_lanes.hpp"
 #include "batch/lane_block.hpp"
@@ -76,17 +77,21 @@ struct ExpandLanes {
 
   static constexpr int kEntries = K::kSize * K::kSize * (K::kEntryDegree + 1);
 
+  static_assert(sizeof(B) * kEntries <= sizeof(LaneBlock<S>::r), "R(v) fits its storage");
+
   static void bezout(LaneBlock<S>& blk) {
-    B a[K::kTermsA], b[K::kTermsB], r[kEntries], scratch[K::kScratch + 1];
+    B a[K::kTermsA], b[K::kTermsB], scratch[K::kScratch + 1];
     for (int t = 0; t < K::kTermsA; ++t) a[t] = Io::load(blk.a, t);
     for (int t = 0; t < K::kTermsB; ++t) b[t] = Io::load(blk.b, t);
+    // Default-initialised batches: their construction is no code.
+    B* r = reinterpret_cast<B*>(blk.r);
+    for (int k = 0; k < kEntries; ++k) ::new (static_cast<void*>(r + k)) B;
     K::template bezout<B>(a, b, r, scratch);
-    for (int k = 0; k < kEntries; ++k) Io::store(r[k], blk.r, k);
   }
 
   static void determinant(LaneBlock<S>& blk) {
-    B r[kEntries], det[K::kDetDegree + 1], scratch[K::kScratch + 1];
-    for (int k = 0; k < kEntries; ++k) r[k] = Io::load(blk.r, k);
+    B det[K::kDetDegree + 1], scratch[K::kScratch + 1];
+    const B* r = std::launder(reinterpret_cast<const B*>(blk.r));
     K::template determinant<B>(r, det, scratch);
     const M nonzero = normalise(det, K::kDetDegree + 1);
     set_flags(blk, !nonzero, kLaneDetZero);

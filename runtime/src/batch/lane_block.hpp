@@ -56,8 +56,11 @@ struct LaneBlock {
   alignas(64) Scalar in[Capacity::kInputs * kMaxLanes];
   alignas(64) Scalar a[Capacity::kTerms * kMaxLanes];
   alignas(64) Scalar b[Capacity::kTerms * kMaxLanes];
-  alignas(64) Scalar
-      r[Capacity::kExpandSize * Capacity::kExpandSize * (Capacity::kEntryDegree + 1) * kMaxLanes];
+  // Storage for the Bézout matrix R(v) as objects of the lane type, which the Bézout stage
+  // creates in place and the determinant stage reads: copying it through Scalar arrays was 8% of
+  // a T tuple (18 kB per lane group). Nothing else reads it.
+  alignas(64) unsigned char r[sizeof(Scalar) * Capacity::kExpandSize * Capacity::kExpandSize *
+                              (Capacity::kEntryDegree + 1) * kMaxLanes];
   alignas(64) Scalar det[(Capacity::kDetDegree + 1) * kMaxLanes];
   Scalar roots[kMaxLanes][Capacity::kDetDegree];  // per lane, ascending
   int root_count[kMaxLanes];
