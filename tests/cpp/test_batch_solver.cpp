@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "specpoly/batch_solver.hpp"
+#include "specpoly/root_rules.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/simd/lane_roots.hpp"
 #include "specpoly/solver.hpp"
@@ -212,8 +214,11 @@ TEST(BatchSolverChains, MixedChainsAndUnknownArchAreErrors) {
 }
 
 // The lockstep root finder alone against find_roots, on polynomials with planted roots in [0, 1]
-// (some close pairs) and random ones: the same roots, each lane its own polynomial.
-TEST(LaneRoots, MatchesFindRootsPerLane) {
+// (some close pairs) and random ones: the same roots, each lane its own polynomial. At the
+// subdivision depth of the runtime's double and float isolation (root_rules.hpp).
+// *handed: the lanes handed to find_roots.
+template <int Depth>
+void expect_matches_find_roots(int* handed) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
   constexpr int N = 8;
@@ -246,7 +251,7 @@ TEST(LaneRoots, MatchesFindRootsPerLane) {
       cb[k] = B::load_aligned(tmp);
     }
     simd::LaneRootsOut<B, N> out;
-    simd::lane_roots<N>(cb, B(0.0), B(1.0), out);
+    simd::lane_roots<N, Depth>(cb, B(0.0), B(1.0), out);
     for (int l = 0; l < W; ++l) {
       double expected[N];
       const int n = find_roots<N>(c[l], N, 0.0, 1.0, expected);
@@ -271,12 +276,24 @@ TEST(LaneRoots, MatchesFindRootsPerLane) {
   // one lane in six on these polynomials of eight roots each (one in twenty-five for det R(v)).
   EXPECT_LT(fallbacks, 3000 * W / 4) << fallbacks << " of " << 3000 * W;
   EXPECT_GT(compared, 1000);
+  *handed = fallbacks;
+}
+
+// Double's deeper pieces separate close pairs that float's depth hands to find_roots.
+TEST(LaneRoots, MatchesFindRootsPerLaneAtEachDepth) {
+  static_assert(det_lane_depth<double>() > det_lane_depth<float>(), "double splits deeper");
+  int deep = 0, shallow = 0;
+  expect_matches_find_roots<det_lane_depth<double>()>(&deep);
+  expect_matches_find_roots<det_lane_depth<float>()>(&shallow);
+  EXPECT_LT(deep, shallow);
+  std::printf("fallback lanes: %d at depth %d, %d at depth %d\n", deep, det_lane_depth<double>(),
+              shallow, det_lane_depth<float>());
 }
 
 // A lane's roots, count and fallback flag are a function of its own polynomial: the same bits
 // whichever lane it sits in and whatever its neighbours need (more brackets, deeper pieces, more
 // Newton steps, find_roots). (Float lanes: test_batch.py's batch-independence test.)
-template <typename S>
+template <typename S, int Depth>
 void expect_lanes_independent() {
   constexpr int N = 8;
   using B = xsimd::batch<S, xsimd::default_arch>;
@@ -290,7 +307,7 @@ void expect_lanes_independent() {
       for (int l = 0; l < W; ++l) tmp[l] = c[l][k];
       cb[k] = B::load_aligned(tmp);
     }
-    simd::lane_roots<N>(cb, B(S(-0.01)), B(S(1.01)), out);
+    simd::lane_roots<N, Depth>(cb, B(S(-0.01)), B(S(1.01)), out);
   };
   for (int trial = 0; trial < 500; ++trial) {
     S c[W][N + 1];
@@ -324,7 +341,10 @@ void expect_lanes_independent() {
   }
 }
 
-TEST(LaneRoots, LaneAnswersDoNotDependOnTheBatch) { expect_lanes_independent<double>(); }
+TEST(LaneRoots, LaneAnswersDoNotDependOnTheBatch) {
+  expect_lanes_independent<double, det_lane_depth<double>()>();
+  expect_lanes_independent<double, det_lane_depth<float>()>();
+}
 
 }  // namespace
 

@@ -19,4 +19,14 @@ constexpr double det_touch_tolerance() {
   return 64.0 * double(std::numeric_limits<Scalar>::epsilon());
 }
 
+// Depth of the batched isolation's subdivision (simd/lane_roots.hpp): a lane it leaves unsettled
+// runs find_roots. In double those lanes hold close root pairs, which finer pieces separate: 2^7
+// pieces leave 0.9% of the R and T tuples to find_roots where 2^5 left 3.1%, and R ran 8% faster
+// and T 5%. Float's are mostly pieces inside its wide tangency band, where depth does not help
+// (T: 13.1% at 2^5, 11.8% at 2^7), and the deeper pieces made float T 27% slower.
+template <typename Scalar>
+constexpr int det_lane_depth() {
+  return std::numeric_limits<Scalar>::digits > 24 ? 7 : 5;
+}
+
 }  // namespace specpoly

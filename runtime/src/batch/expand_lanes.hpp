@@ -99,7 +99,8 @@ struct ExpandLanes {
   }
 
   // det R(v)'s roots are isolated in double lanes (this architecture's, B itself in double) with
-  // this precision's tangency band, as Phases::roots isolates them (root_rules.hpp).
+  // this precision's tangency band, as Phases::roots isolates them, and its subdivision depth
+  // (root_rules.hpp).
   static void roots(LaneBlock<S>& blk) {
     using D = typename simd::DoubleLanes<B>::type;
     using LD = simd::Lanes<D>;
@@ -108,7 +109,8 @@ struct ExpandLanes {
       for (int k = 0; k <= K::kDetDegree; ++k) det[k] = LD::load(blk.det + k * blk.lanes + base);
       const D slack = D(double(blk.slack));
       simd::LaneRootsOut<D, K::kDetDegree> out;
-      simd::lane_roots<K::kDetDegree>(det, -slack, D(1.0) + slack, out, det_touch_tolerance<S>());
+      simd::lane_roots<K::kDetDegree, det_lane_depth<S>()>(det, -slack, D(1.0) + slack, out,
+                                                           det_touch_tolerance<S>());
       for (int i = 0; i < LD::kSize; ++i) {
         const int lane = base + i;
         blk.root_count[lane] = out.count[i];

@@ -26,11 +26,9 @@
 
 namespace specpoly::simd {
 
-// Depth of the midpoint subdivision: at most 2^depth pieces of [lo, hi], split only where some
-// lane is unsettled. Finer pieces separate closer roots (fewer fallback lanes, each of which costs
-// find_roots about half a batch of lanes here). 2^5 pieces leave 3.0% of det R(v)'s lanes to
-// find_roots (2^4: 5.7%, 2^6: 1.6%, for a few % more here per level, but deeper levels make GCC
-// misjudge find_roots' bounds where both are inlined).
+// Default depth of the midpoint subdivision: at most 2^depth pieces of [lo, hi], split only where
+// some lane is unsettled. Finer pieces separate closer roots, so fewer lanes fall back to
+// find_roots; the caller picks the depth (root_rules.hpp) where fallbacks have other causes.
 inline constexpr int kLaneRootDepth = 5;
 
 template <typename B, int N>
@@ -172,13 +170,15 @@ struct Subdivision {
 // level hand the lane to find_roots). Lanes that settle are recorded on the piece whole and take
 // no part below it; while some lane has not, the piece is split at its midpoint (de Casteljau,
 // unrolled at compile time).
-template <int N, int Depth, int Index, typename B>
-inline void subdivide(const B* q, Subdivision<B, N>& s) {
+// Piece `index` of the 2^(kTotal - Depth) pieces of the subdivision's level Depth (a runtime
+// index: one instantiation per level, not per piece, so that depth costs no code size).
+template <int N, int kTotal, int Depth, typename B>
+inline void subdivide(const B* q, Subdivision<B, N>& s, int index) {
   using L = Lanes<B>;
   using M = typename L::Mask;
   using S = typename L::Scalar;
   const B one(1), zero(0), half(0.5);
-  constexpr int kParts = 1 << (kLaneRootDepth - Depth);
+  constexpr int kParts = 1 << (kTotal - Depth);
   // With no coefficient zero, sum sg_i sg_{i+1} = N - 2 V over the signs sg_i = +-1 (exact).
   B sg[N + 1];
   B min_abs = L::abs(q[0]);
@@ -199,8 +199,8 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
   M in_band = min_abs <= s.band_max;
   if (L::any(s.alive && in_band)) {
     // The band at the piece's end farthest from 0 bounds it anywhere on the piece.
-    const B x0 = s.lo + s.width * B(double(Index) / kParts);
-    const B x1 = s.lo + s.width * B(double(Index + 1) / kParts);
+    const B x0 = s.lo + s.width * B(double(index) / kParts);
+    const B x1 = s.lo + s.width * B(double(index + 1) / kParts);
     const B far = L::max(L::abs(x0), L::abs(x1));
     B terms = s.abs_p[N];
     for (int i = N - 1; i >= 0; --i) terms = L::fma(terms, far, s.abs_p[i]);
@@ -228,8 +228,8 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
     s.unsure = s.unsure || full;
     fresh = fresh && !full;
     if (L::any(fresh && s.count == B(S(s.slots)))) ++s.slots;
-    const B x0 = s.lo + s.width * B(double(Index) / kParts);
-    const B x1 = s.lo + s.width * B(double(Index + 1) / kParts);
+    const B x0 = s.lo + s.width * B(double(index) / kParts);
+    const B x1 = s.lo + s.width * B(double(index + 1) / kParts);
     // Start where the control polygon crosses zero (its one sign change): a closer start than
     // the chord of the end values, most of all on the wide pieces that settle early.
     B num(0), den(0), at(0);
@@ -275,8 +275,8 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
       left[r] = t[0] * B(scale);
       right[N - r] = t[N - r] * B(scale);
     }
-    subdivide<N, Depth - 1, 2 * Index>(left, s);
-    subdivide<N, Depth - 1, 2 * Index + 1>(right, s);
+    subdivide<N, kTotal, Depth - 1>(left, s, 2 * index);
+    subdivide<N, kTotal, Depth - 1>(right, s, 2 * index + 1);
     s.alive = outer;
   }
 }
@@ -285,8 +285,9 @@ inline void subdivide(const B* q, Subdivision<B, N>& s) {
 
 // The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
 // are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
-// all-zero coefficients have no roots. touch is find_roots' touch_tol (negative: 64 eps).
-template <int N, typename B>
+// all-zero coefficients have no roots. touch is find_roots' touch_tol (negative: 64 eps); Depth
+// the subdivision's, at most 2^Depth pieces.
+template <int N, int Depth = kLaneRootDepth, typename B>
 void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out,
                 typename Lanes<B>::Scalar touch = -1) {
   static_assert(N >= 1, "degree at least 1");
@@ -352,7 +353,7 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out,
   for (int i = 0; i <= N; ++i) abs_p[i] = L::abs(p[i]);
   detail::Subdivision<B, N> sub;
   sub.touch = B(touch >= S(0) ? touch : S(64) * eps);
-  sub.noise = B(S(16 * (N + 1 + kLaneRootDepth)) * eps) * scale;
+  sub.noise = B(S(16 * (N + 1 + Depth)) * eps) * scale;
   sub.slope_noise = B(2) * sub.noise;
   {
     // Above the band of every piece: the margin covers the rounding of the pieces' ends.
@@ -369,7 +370,7 @@ void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out,
   for (int j = 0; j < N; ++j) sub.a[j] = sub.b[j] = sub.x[j] = lo, sub.fa[j] = one;
   sub.count = zero;
   sub.slots = 0;
-  detail::subdivide<N, kLaneRootDepth, 0>(top, sub);
+  detail::subdivide<N, Depth, Depth>(top, sub, 0);
 
   alignas(64) S count_s[W];
   alignas(64) bool unsure_s[W];
