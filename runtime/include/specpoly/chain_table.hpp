@@ -37,6 +37,8 @@ struct Capacity {
   static constexpr int kEntryDegree = generated::kMaxEntryDegree;
   static constexpr int kDetDegree = generated::kMaxDetDegree;
   static constexpr int kReducedDetDegree = generated::kMaxReducedDetDegree;
+  static constexpr int kExpandInputs = generated::kMaxExpandInputs;
+  static constexpr int kExpandTerms = generated::kMaxExpandTerms;
 };
 
 // nullptr when the chain has no generated kernels.

@@ -75,6 +75,9 @@ struct ExpandLanes {
     for (int t = 0; t < K::kTermsB; ++t) Io::store(b[t], blk.b, t);
   }
 
+  static_assert(K::kInputCount <= Capacity::kExpandInputs && K::kTermsA <= Capacity::kExpandTerms &&
+                    K::kTermsB <= Capacity::kExpandTerms,
+                "the lane block holds the chain's inputs and terms");
   static constexpr int kEntries = K::kSize * K::kSize * (K::kEntryDegree + 1);
 
   static_assert(sizeof(B) * kEntries <= sizeof(LaneBlock<S>::r), "R(v) fits its storage");

@@ -53,9 +53,11 @@ struct LaneBlock {
   double inside_tolerance = 0;     // barycentric slack of the physics check
   double law_tolerance = 0;        // largest accepted residual of the law
   alignas(64) double geometry[kGeometry * kMaxLanes];
-  alignas(64) Scalar in[Capacity::kInputs * kMaxLanes];
-  alignas(64) Scalar a[Capacity::kTerms * kMaxLanes];
-  alignas(64) Scalar b[Capacity::kTerms * kMaxLanes];
+  // Sized for the chains the lanes run (those with unrolled kernels), not for every chain: at
+  // RRR's 1653 terms a and b made a block 510 kB instead of 87 kB (a thread holds four).
+  alignas(64) Scalar in[Capacity::kExpandInputs * kMaxLanes];
+  alignas(64) Scalar a[Capacity::kExpandTerms * kMaxLanes];
+  alignas(64) Scalar b[Capacity::kExpandTerms * kMaxLanes];
   // Storage for the Bézout matrix R(v) as objects of the lane type, which the Bézout stage
   // creates in place and the determinant stage reads: copying it through Scalar arrays was 8% of
   // a T tuple (18 kB per lane group). Nothing else reads it.
