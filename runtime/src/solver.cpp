@@ -14,6 +14,7 @@
 #include "specpoly/reduced_resultant.hpp"
 #include "specpoly/root_rules.hpp"
 #include "specpoly/roots.hpp"
+#include "specpoly/simd/lanes.hpp"
 #include "specpoly/validate.hpp"
 
 namespace specpoly {
@@ -117,12 +118,17 @@ void Phases<Scalar>::coefficients(TupleState<Scalar>& s) const {
 
 template <typename Scalar>
 void Phases<Scalar>::normalise(TupleState<Scalar>& s) const {
-  // Each polynomial may be scaled freely; unit size keeps float away from overflow.
+  // Each polynomial may be scaled freely; unit size keeps float away from overflow. The scale
+  // is the batched stages' (simd::UnitScale), so both give the same bits.
   const Scalar ma = max_abs(s.a, kernels_->terms_a), mb = max_abs(s.b, kernels_->terms_b);
-  if (ma > Scalar(0))
-    for (int k = 0; k < kernels_->terms_a; ++k) s.a[k] /= ma;
-  if (mb > Scalar(0))
-    for (int k = 0; k < kernels_->terms_b; ++k) s.b[k] /= mb;
+  if (ma > Scalar(0)) {
+    const simd::UnitScale<Scalar> scale(ma);
+    for (int k = 0; k < kernels_->terms_a; ++k) s.a[k] = scale(s.a[k]);
+  }
+  if (mb > Scalar(0)) {
+    const simd::UnitScale<Scalar> scale(mb);
+    for (int k = 0; k < kernels_->terms_b; ++k) s.b[k] = scale(s.b[k]);
+  }
   s.result.stats.degenerate = !(ma > Scalar(0)) || !(mb > Scalar(0));
 }
 
@@ -181,9 +187,10 @@ void Phases<Scalar>::determinant(TupleState<Scalar>& s) const {
     s.det_degree = kernels_->det_degree;
   }
   const Scalar m = max_abs(s.det, s.det_degree + 1);
-  if (m > Scalar(0))
-    for (int i = 0; i <= s.det_degree; ++i) s.det[i] /= m;
-  else
+  if (m > Scalar(0)) {
+    const simd::UnitScale<Scalar> scale(m);
+    for (int i = 0; i <= s.det_degree; ++i) s.det[i] = scale(s.det[i]);
+  } else
     stats.degenerate = true;  // det R(v) vanishes for every v: a and b share a curve
 }
 

@@ -26,7 +26,7 @@ struct Block {
   static void store(B v, S* base, int k) { L::store(v, base + k * L::kSize); }
 };
 
-// Normalises c[0..n) to unit largest magnitude per lane (the scalar path does the same: each
+// Scales c[0..n) to unit size per lane (simd::UnitScale), as the scalar path does (each
 // polynomial may be scaled freely, and unit size keeps float away from overflow); returns the
 // lanes where c is not identically zero.
 template <typename B>
@@ -35,10 +35,8 @@ typename simd::Lanes<B>::Mask normalise(B* c, int n) {
   B m(0);
   for (int k = 0; k < n; ++k) m = L::max(m, L::abs(c[k]));
   const typename L::Mask nonzero = m > B(0);
-  // A division, not a multiplication by the inverse: the scalar path divides, and the batched
-  // coefficients must agree with it to rounding.
-  const B div = L::select(nonzero, m, B(1));
-  for (int k = 0; k < n; ++k) c[k] = c[k] / div;
+  const simd::UnitScale<B> scale(L::select(nonzero, m, B(1)));
+  for (int k = 0; k < n; ++k) c[k] = scale(c[k]);
   return nonzero;
 }
 

@@ -7,10 +7,21 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <type_traits>
 #include <xsimd/xsimd.hpp>
 
 namespace specpoly::simd {
+
+// The exponent bits of an IEEE float or double: v & kExponentBits is 2^floor(log2 |v|) for a
+// normal v, 0 for a subnormal one.
+template <typename S>
+using BitsOf = std::conditional_t<sizeof(S) == 8, std::uint64_t, std::uint32_t>;
+template <typename S>
+inline constexpr BitsOf<S> kExponentBits = sizeof(S) == 8 ? BitsOf<S>(0x7ff0000000000000ull)
+                                                          : BitsOf<S>(0x7f800000u);
 
 // Lanes<B>: B is float, double or an xsimd::batch of them.
 template <typename B, typename = void>
@@ -36,6 +47,13 @@ struct Lanes {
   static B fma(B a, B b, B c) { return a * b + c; }
   static B newton_step(B f, B df) { return f / df; }
   static B sign(B v) { return std::copysign(B(1), v); }
+  static B pow2_floor(B v) {
+    BitsOf<B> bits;
+    std::memcpy(&bits, &v, sizeof v);
+    bits &= kExponentBits<B>;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
   static Scalar lane(B v, int) { return v; }
   static bool lane(Mask m, int) { return m; }
   static Mask none() { return false; }
@@ -89,6 +107,12 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
   }
   // +-1 with the sign bit of v (zeros included): bit operations only.
   static B sign(B v) { return xsimd::copysign(B(1), v); }
+  // 2^floor(log2 |v|) for normal v, 0 for subnormal: bit operations only.
+  static B pow2_floor(B v) {
+    using I = xsimd::batch<std::make_signed_t<BitsOf<Scalar>>, typename B::arch_type>;
+    const I mask(static_cast<std::make_signed_t<BitsOf<Scalar>>>(kExponentBits<Scalar>));
+    return xsimd::bitwise_and(v, xsimd::bitwise_cast<B>(mask));
+  }
   static Scalar lane(B v, int i) {
     alignas(64) Scalar tmp[kSize];
     v.store_aligned(tmp);
@@ -100,6 +124,35 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
     return tmp[i];
   }
   static Mask none() { return Mask(false); }
+};
+
+// Coefficients of largest magnitude m > 0 brought to unit size: the scalar path and the lanes
+// share this rule, so that both give the same bits. Double multiplies by the power of two
+// 2^-floor(log2 m), which is exact (the largest lands in [1, 2)) and cheap: dividing by m had
+// cost a division per coefficient, 34 per T tuple at 16 cycles each on AVX-512. Float still
+// divides by m: the exact scaling moved float answers by rounding, and in one planted float R
+// tuple two answers 5e-4 apart were then both returned (test_forward_traced's duplicate check).
+template <typename B>
+struct UnitScale {
+  using L = Lanes<B>;
+  static constexpr bool kExact = std::numeric_limits<typename L::Scalar>::digits > 24;
+  explicit UnitScale(B m) {
+    if constexpr (kExact) {
+      // A subnormal m, which no unit-sized geometry produces, takes 1 / m.
+      const B p = L::pow2_floor(m);
+      factor = B(1) / L::select(p > B(0), p, m);
+    } else {
+      factor = m;
+    }
+  }
+  B operator()(B c) const {
+    if constexpr (kExact) {
+      return c * factor;
+    } else {
+      return c / factor;
+    }
+  }
+  B factor;
 };
 
 // Doubles in the lanes of B's architecture: the physics check runs in double whatever the
