@@ -1,9 +1,14 @@
 // The C++ library used without Python: analytic single-vertex cases in float and double.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <type_traits>
+#include <vector>
 
 #include "specpoly/solver.hpp"
+#include "specpoly/validate.hpp"
 
 namespace {
 
@@ -89,6 +94,69 @@ TEST(SolverErrors, UnknownChainAndCounts) {
   q.chain = "R";
   q.triangles = {flat_triangle(), flat_triangle()};
   EXPECT_THROW(specpoly::solve<double>(q), specpoly::QueryError);
+}
+
+// add_path keeps one answer per path: after any sequence of answers no two kept ones lie within
+// the merge distance, and each kept one has the lowest residual of the answers merged into it.
+template <typename P>
+P answer(double u, double v, double residual) {
+  specpoly::PathVertex x;
+  x.u = u;
+  x.v = v;
+  P p;
+  if constexpr (std::is_same<P, specpoly::Path>::value) {
+    p.vertices = {x};
+  } else {
+    p.vertex = x;
+  }
+  p.residual = residual;
+  return p;
+}
+
+template <typename P>
+void expect_one_answer_per_path() {
+  using specpoly::first_vertex;
+  const double same = 1e-3;
+  // A and B just over `same` apart; C between them, better than both: one path.
+  std::vector<P> paths;
+  specpoly::add_path(paths, answer<P>(0.5, 0.25, 3e-7), same);
+  specpoly::add_path(paths, answer<P>(0.5012, 0.25, 2e-7), same);
+  ASSERT_EQ(paths.size(), 2u);
+  specpoly::add_path(paths, answer<P>(0.5006, 0.25, 1e-7), same);
+  ASSERT_EQ(paths.size(), 1u);
+  EXPECT_EQ(first_vertex(paths[0]).u, 0.5006);
+  EXPECT_EQ(paths[0].residual, 1e-7);
+  // A worse answer between them changes nothing; an answer already there wins a tie.
+  specpoly::add_path(paths, answer<P>(0.5001, 0.2501, 5e-7), same);
+  specpoly::add_path(paths, answer<P>(0.5003, 0.2503, 1e-7), same);
+  ASSERT_EQ(paths.size(), 1u);
+  EXPECT_EQ(first_vertex(paths[0]).u, 0.5006);
+  // Random clusters: the invariant after every insertion.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1), jitter(-1.5e-3, 1.5e-3);
+  for (int trial = 0; trial < 200; ++trial) {
+    paths.clear();
+    double lowest = 1;
+    for (int k = 0; k < 12; ++k) {
+      const double residual = unit(rng);
+      lowest = std::min(lowest, residual);
+      specpoly::add_path(paths, answer<P>(0.5 + jitter(rng), 0.25 + jitter(rng), residual), same);
+      for (size_t i = 0; i < paths.size(); ++i)
+        for (size_t j = i + 1; j < paths.size(); ++j) {
+          const auto &a = first_vertex(paths[i]), &b = first_vertex(paths[j]);
+          ASSERT_FALSE(std::abs(a.u - b.u) < same && std::abs(a.v - b.v) < same)
+              << "trial " << trial << ": one path kept twice";
+        }
+    }
+    double kept_lowest = 1;
+    for (const P& p : paths) kept_lowest = std::min(kept_lowest, p.residual);
+    EXPECT_EQ(kept_lowest, lowest) << "trial " << trial;
+  }
+}
+
+TEST(AddPath, KeepsOneAnswerPerPath) {
+  expect_one_answer_per_path<specpoly::Path>();
+  expect_one_answer_per_path<specpoly::FoundVertex>();
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <utility>
 #include <vector>
 
@@ -46,19 +47,46 @@ struct FoundVertex {
 inline const PathVertex& first_vertex(const Path& p) { return p.vertices[0]; }
 inline const PathVertex& first_vertex(const FoundVertex& p) { return p.vertex; }
 
-// Adds a path unless it repeats one already there (the first vertices' (u, v) within `same`),
-// keeping the lower residual of the two.
+// Adds a path unless it repeats answers already there (the first vertices' (u, v) within `same`
+// of it): then all of them and it are one path, kept once with the lowest residual (an answer
+// already there wins a tie), in the place of the first. Merging into the first repeat alone let
+// the kept answer move within `same` of another one (A and B just over `same` apart, then C
+// between them with a lower residual than A's replaced A), so the list held one path twice.
 template <typename P>
 void add_path(std::vector<P>& paths, P path, double same) {
-  const PathVertex& x = first_vertex(path);
-  for (P& p : paths) {
+  const PathVertex at = first_vertex(path);
+  auto repeats = [&](const P& p) {
     const PathVertex& y = first_vertex(p);
-    if (std::abs(y.u - x.u) < same && std::abs(y.v - x.v) < same) {
-      if (path.residual < p.residual) p = std::move(path);
-      return;
+    return std::abs(y.u - at.u) < same && std::abs(y.v - at.v) < same;
+  };
+  const size_t n = paths.size();
+  size_t first = n, best = n;  // best == n: the new path
+  double best_residual = path.residual;
+  for (size_t i = 0; i < n; ++i) {
+    if (!repeats(paths[i])) continue;
+    if (first == n) first = i;
+    if (best == n ? paths[i].residual <= best_residual : paths[i].residual < best_residual) {
+      best = i;
+      best_residual = paths[i].residual;
     }
   }
-  paths.push_back(std::move(path));
+  if (first == n) {
+    paths.push_back(std::move(path));
+    return;
+  }
+  if (best == n) {
+    paths[first] = std::move(path);
+  } else if (best != first) {
+    paths[first] = std::move(paths[best]);
+  }
+  // The other repeats go (the moved-from one is not looked at).
+  size_t kept = first + 1;
+  for (size_t i = first + 1; i < n; ++i) {
+    if (i == best || repeats(paths[i])) continue;
+    if (kept != i) paths[kept] = std::move(paths[i]);
+    ++kept;
+  }
+  paths.erase(paths.begin() + static_cast<std::ptrdiff_t>(kept), paths.end());
 }
 
 // Law at one vertex: `letter` R or T, eta = index behind / index in front.
