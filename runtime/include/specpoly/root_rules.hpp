@@ -21,9 +21,10 @@ constexpr double det_touch_tolerance() {
 
 // Depth of the batched isolation's subdivision (simd/lane_roots.hpp): a lane it leaves unsettled
 // runs find_roots. In double those lanes hold close root pairs, which finer pieces separate: 2^7
-// pieces leave 0.9% of the R and T tuples to find_roots where 2^5 left 3.1%, and R ran 8% faster
-// and T 5%. Float's are mostly pieces inside its wide tangency band, where depth does not help
-// (T: 13.1% at 2^5, 11.8% at 2^7), and the deeper pieces made float T 27% slower.
+// pieces leave 0.9% of the R and T tuples to find_roots where 2^5 left 3.1%, and R ran 6% faster
+// and T 11% (0.441 -> 0.415 and 0.778 -> 0.696 us). Float's are mostly pieces inside its wide
+// tangency band, where depth does not help (T: 13.1% at 2^5, 11.8% at 2^7), and the deeper pieces
+// made float T 27% slower.
 template <typename Scalar>
 constexpr int det_lane_depth() {
   return std::numeric_limits<Scalar>::digits > 24 ? 7 : 5;

@@ -3,7 +3,7 @@
 //
 // Isolation by Bernstein subdivision. On [lo, hi] the polynomial is converted once to Bernstein
 // form, then split at midpoints by de Casteljau's algorithm (averages only: stable, and the same
-// operations in every lane) into up to 2^kLaneRootDepth equal pieces. On a piece, the number of
+// operations in every lane) into up to 2^Depth equal pieces. On a piece, the number of
 // sign variations V of its Bernstein coefficients bounds the number of roots there and has its
 // parity (Descartes' rule for the Bernstein basis): V = 0 means no root, V = 1 exactly one, and its
 // end values (the first and last coefficients) then differ in sign. Each such root is refined by
@@ -25,11 +25,6 @@
 #include "specpoly/simd/lanes.hpp"
 
 namespace specpoly::simd {
-
-// Default depth of the midpoint subdivision: at most 2^depth pieces of [lo, hi], split only where
-// some lane is unsettled. Finer pieces separate closer roots, so fewer lanes fall back to
-// find_roots; the caller picks the depth (root_rules.hpp) where fallbacks have other causes.
-inline constexpr int kLaneRootDepth = 5;
 
 template <typename B, int N>
 struct LaneRootsOut {
@@ -285,9 +280,11 @@ inline void subdivide(const B* q, Subdivision<B, N>& s, int index) {
 
 // The roots of p = c[0] + ... + c[N] x^N on [lo, hi] per lane. As in find_roots, coefficients
 // are scaled to unit size and leading ones below 8 eps max|c_i| dropped; lanes with non-finite or
-// all-zero coefficients have no roots. touch is find_roots' touch_tol (negative: 64 eps); Depth
-// the subdivision's, at most 2^Depth pieces.
-template <int N, int Depth = kLaneRootDepth, typename B>
+// all-zero coefficients have no roots. touch is find_roots' touch_tol (negative: 64 eps). Depth
+// is the subdivision's: at most 2^Depth pieces, split only where some lane is unsettled. Finer
+// pieces separate closer roots, so fewer lanes fall back to find_roots; the caller picks it
+// (root_rules.hpp), since deeper pieces cost more where fallbacks have other causes.
+template <int N, int Depth, typename B>
 void lane_roots(const B* c, B lo, B hi, LaneRootsOut<B, N>& out,
                 typename Lanes<B>::Scalar touch = -1) {
   static_assert(N >= 1, "degree at least 1");

@@ -152,7 +152,7 @@ struct UnitScale {
       return c / factor;
     }
   }
-  B factor;
+  B factor;  // double: the multiplier; float: m, the divisor
 };
 
 // Doubles in the lanes of B's architecture: the physics check runs in double whatever the
