@@ -14,6 +14,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -292,25 +293,51 @@ void append_result(BatchPaths& out, const Result& r) {
   out.stats.push_back(r.stats);
 }
 
-// The tasks' pieces, in order, as one batch.
-BatchPaths join(std::vector<BatchPaths>& pieces, int length) {
+// Runs body(task, begin, end) as parallel_tasks does, each task first testing its own tuples'
+// geometry: checked serially before the threads started, the check held R on two threads to
+// 1.75x. A task with a bad tuple solves nothing, and the throwing check then reports the batch's
+// first bad tuple, as the serial check did.
+template <typename Body>
+void checked_tasks(const Query* queries, size_t n, size_t grain, int threads, const Body& body) {
+  std::atomic<bool> bad{false};
+  parallel_tasks(n, grain, threads, [&](size_t task, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i)
+      if (!query_geometry_ok(queries[i])) {
+        bad = true;
+        return;
+      }
+    body(task, begin, end);
+  });
+  if (bad)
+    for (size_t i = 0; i < n; ++i) check_query_geometry(queries[i], long(i));
+}
+
+// The tasks' pieces, in order, as one batch, each piece copied by the thread pool into its
+// place (a serial copy was 1.5% of an R batch).
+BatchPaths join(std::vector<BatchPaths>& pieces, int length, int threads) {
   BatchPaths all;
   all.length = length;
-  size_t tuples = 0, paths = 0;
-  for (const BatchPaths& p : pieces) tuples += p.stats.size(), paths += p.residuals.size();
-  all.offsets.reserve(tuples + 1);
-  all.stats.reserve(tuples);
-  all.residuals.reserve(paths);
-  all.vertices.reserve(paths * size_t(length));
-  all.offsets.push_back(0);
-  for (BatchPaths& p : pieces) {
-    const int base = static_cast<int>(all.residuals.size());
-    for (size_t i = 1; i < p.offsets.size(); ++i) all.offsets.push_back(base + p.offsets[i]);
-    all.stats.insert(all.stats.end(), p.stats.begin(), p.stats.end());
-    all.residuals.insert(all.residuals.end(), p.residuals.begin(), p.residuals.end());
-    all.vertices.insert(all.vertices.end(), p.vertices.begin(), p.vertices.end());
-    p = BatchPaths{};
+  std::vector<size_t> tuples(pieces.size() + 1, 0), paths(pieces.size() + 1, 0);
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    tuples[k + 1] = tuples[k] + pieces[k].stats.size();
+    paths[k + 1] = paths[k] + pieces[k].residuals.size();
   }
+  all.offsets.resize(tuples.back() + 1);
+  all.stats.resize(tuples.back());
+  all.residuals.resize(paths.back());
+  all.vertices.resize(paths.back() * size_t(length));
+  all.offsets[0] = 0;
+  parallel_tasks(pieces.size(), 1, threads, [&](size_t k, size_t, size_t) {
+    BatchPaths& p = pieces[k];
+    const int base = static_cast<int>(paths[k]);
+    for (size_t i = 1; i < p.offsets.size(); ++i) all.offsets[tuples[k] + i] = base + p.offsets[i];
+    std::copy(p.stats.begin(), p.stats.end(), all.stats.begin() + std::ptrdiff_t(tuples[k]));
+    std::copy(p.residuals.begin(), p.residuals.end(),
+              all.residuals.begin() + std::ptrdiff_t(paths[k]));
+    std::copy(p.vertices.begin(), p.vertices.end(),
+              all.vertices.begin() + std::ptrdiff_t(paths[k] * size_t(length)));
+    p = BatchPaths{};
+  });
   return all;
 }
 
@@ -325,7 +352,6 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
   const std::string& chain = queries[0].chain;
   for (size_t i = 1; i < n; ++i)
     if (queries[i].chain != chain) throw QueryError("chain: a batch holds one chain type");
-  for (size_t i = 0; i < n; ++i) check_query_geometry(queries[i], long(i));
   const ChainKernels<Scalar>* kernels = find_chain<Scalar>(chain);
   const int length = static_cast<int>(chain.size());
   // arch "none": the scalar solver tuple by tuple (over threads), the baseline of the lanes.
@@ -351,18 +377,18 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
                       options.solver != Solver::kExpand;
   if (!expand && !across) {
     // Tuple by tuple (bisection, QZ, or a chain without unrolled kernels), still over threads.
-    parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
+    checked_tasks(queries, n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
       BatchPaths& out = piece(task, begin, end);
       for (size_t i = begin; i < end; ++i)
         append_result(out, solve_checked<Scalar>(queries[i], options));
     });
-    return join(pieces, length);
+    return join(pieces, length, batch.threads);
   }
   const LaneStages<Scalar> stages = batch::select_stages<Scalar>(batch.arch);
   if (across) {
     const int index = chain_index(chain);
     tbb::combinable<BatchTimes> spent;
-    parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
+    checked_tasks(queries, n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
       BatchPaths& out = piece(task, begin, end);
       BatchTimes& t = spent.local();
       thread_local std::vector<TupleState<Scalar>> states;
@@ -404,13 +430,13 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
       }
     });
     collect_times(spent, times);
-    return join(pieces, length);
+    return join(pieces, length, batch.threads);
   }
   Phases<Scalar> check(queries[0], options);  // the query errors of solve(), before any thread
   (void)check;
   const ChunkSolver<Scalar> solver(stages, chain_index(chain), kernels, options);
   tbb::combinable<BatchTimes> spent;
-  parallel_tasks(n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
+  checked_tasks(queries, n, grain, batch.threads, [&](size_t task, size_t begin, size_t end) {
     BatchPaths& out = piece(task, begin, end);
     Work<Scalar>& w = thread_work<Scalar>(stages.lanes);
     w.times = BatchTimes{};
@@ -421,7 +447,7 @@ BatchPaths solve_typed(const Query* queries, size_t n, const Options& options,
     add_times(spent.local(), w.times);
   });
   collect_times(spent, times);
-  return join(pieces, length);
+  return join(pieces, length, batch.threads);
 }
 
 }  // namespace

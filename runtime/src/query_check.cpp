@@ -43,6 +43,8 @@ Fault find_fault(const Query& q) {
 
 }  // namespace
 
+bool query_geometry_ok(const Query& q) { return find_fault(q).kind == Fault::kNone; }
+
 void check_query_geometry(const Query& q, long row) {
   // Checked for every tuple of every batch: names are formatted only for a fault.
   const Fault f = find_fault(q);

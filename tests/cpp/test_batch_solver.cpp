@@ -348,6 +348,40 @@ TEST(LaneRoots, LaneAnswersDoNotDependOnTheBatch) {
 
 }  // namespace
 
+// The threads test their own tuples' geometry, and the error names the batch's first bad tuple
+// whichever task meets a bad one first: in the lanes (R), the multi-vertex lanes (RR) and the
+// scalar solver (arch none), on one thread and on two.
+TEST(BatchSolverChains, FirstBadTupleIsNamedOnEveryThreadCount) {
+  for (const std::string chain : {"R", "RR"})
+    for (const std::string arch : {"auto", "none"})
+      for (const int threads : {1, 2}) {
+        auto queries = tuples("R", 40, true, 3);
+        if (chain == "RR")
+          for (Query& q : queries) {
+            Triangle second = q.triangles[0];
+            for (auto& p : second.p) p.y += 3;
+            for (auto& n : second.n) n = n * -1.0;
+            q.chain = chain;
+            q.triangles.push_back(second);
+            q.eta.push_back(1.0);
+          }
+        queries[37].eta[0] = -1;
+        queries[22].end.y = std::nan("");
+        queries[21].start.x = std::nan("");
+        BatchOptions b;
+        b.threads = threads;
+        b.batch = 4;
+        b.arch = arch;
+        try {
+          solve_batch(queries, Precision::kDouble, Options{}, b);
+          ADD_FAILURE() << "no error for " << chain << " " << arch << " " << threads;
+        } catch (const QueryError& e) {
+          EXPECT_STREQ(e.what(), "starts[21]: values must be finite")
+              << chain << " " << arch << " " << threads;
+        }
+      }
+}
+
 // Bad geometry is an error naming its field, in a single solve and in a batch (where the field
 // is named as the Python batch arrays are), not a silently empty "degenerate" answer.
 TEST(BatchSolverChains, BadGeometryIsNamedNotSolved) {

@@ -16,4 +16,8 @@ namespace specpoly {
 // arrays are (starts[row], ends[row], triangles[row, k], eta[row, k]).
 void check_query_geometry(const Query& q, long row = -1);
 
+// Whether check_query_geometry would pass q, without building a message: the batch API's threads
+// test their own tuples, and the first bad one is reported by the throwing check afterwards.
+bool query_geometry_ok(const Query& q);
+
 }  // namespace specpoly
