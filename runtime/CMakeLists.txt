@@ -26,6 +26,7 @@ add_library(specpoly_runtime STATIC
   src/bisection.cpp
   src/forward_trace.cpp
   src/bezout_lanes.cpp
+  src/seed_lanes.cpp
   src/det_scan.cpp
   src/batch_solver.cpp
   src/batch_bench.cpp
@@ -55,6 +56,11 @@ set_source_files_properties(src/batch/stages_avx2.cpp PROPERTIES
 set_source_files_properties(src/batch/stages_avx512.cpp PROPERTIES
                             COMPILE_OPTIONS
                             "-mavx512f;-mavx2;-mfma;-ffp-contract=off;-Wno-uninitialized;-Wno-maybe-uninitialized")
+# The seed polish must round lane for lane as the scalar newton_polish (built without FMA). Its
+# helpers pass 64-byte vectors by value: GCC's note that this ABI differs without AVX-512 does not
+# concern functions with internal linkage, which flatten inlines into each clone.
+set_source_files_properties(src/seed_lanes.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;-Wno-psabi")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)

@@ -7,27 +7,12 @@
 #include <utility>
 #include <vector>
 
+#include "vector_lanes.hpp"
+
 namespace specpoly {
 namespace {
 
-// GCC/Clang vector extensions: portable element-wise arithmetic, compiled for each instruction
-// set by the clones below; one 64-byte register of v values per batch.
-template <typename Scalar>
-struct Lanes;
-template <>
-struct Lanes<double> {
-  typedef double V __attribute__((vector_size(64)));
-  typedef std::int64_t I __attribute__((vector_size(64)));
-  static constexpr int kBits = 52, kBias = 1023;
-  static constexpr std::int64_t kExponentMask = 0x7ff;
-};
-template <>
-struct Lanes<float> {
-  typedef float V __attribute__((vector_size(64)));
-  typedef std::int32_t I __attribute__((vector_size(64)));
-  static constexpr int kBits = 23, kBias = 127;
-  static constexpr std::int32_t kExponentMask = 0xff;
-};
+using vector_lanes::Lanes;
 
 template <typename Scalar>
 void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* vs, int count,

@@ -18,6 +18,7 @@
 #include "specpoly/forward_trace.hpp"
 #include "specpoly/reduced_resultant.hpp"
 #include "specpoly/roots.hpp"
+#include "specpoly/seed_lanes.hpp"
 
 namespace specpoly {
 namespace {
@@ -180,7 +181,6 @@ bool straddles(const Triangle& from, const Triangle& to) {
 }
 constexpr double kSeedMargin = 0.01;
 constexpr int kSeedsPerRoot = 2;
-constexpr int kSeedSources = 2;  // roots of a, then of b
 
 // A lower bound of beta / mu over the first triangle, beta = |d|^2 |n|^2 (1 - r^2) + r^2 (d.n)^2
 // the radicand of the first refraction (d = x - start, n the interpolated normal, r = 1 / eta)
@@ -379,10 +379,21 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     // sought from seeds along the tangent of a = 0, after every root has had its seeds. (An
     // approximated system's siblings come from the exact chain instead, below.)
     std::vector<std::pair<Scalar, Scalar>> siblings;
-    auto try_seed = [&](Scalar u, Scalar w, bool sibling = false) {
-      Scalar f[2], size[2], g[4];
-      const Scalar u0 = u, w0 = w;
-      newton_polish(fa, fb, std::max(steps, kSeedPolishSteps), u, w, f, size, g);
+    const int seed_steps = std::max(steps, kSeedPolishSteps);
+    // A seed (u0, w0) and what the polish made of it: (u, w), the residuals f and sizes of a
+    // and b there, and their gradients g.
+    struct Polished {
+      Scalar u0, w0, u, w, f[2], size[2], g[4];
+    };
+    auto polish_one = [&](Scalar u, Scalar w) {
+      Polished p{u, w, u, w, {}, {}, {}};
+      newton_polish(fa, fb, seed_steps, p.u, p.w, p.f, p.size, p.g);
+      return p;
+    };
+    auto try_seed = [&](const Polished& p, bool sibling = false) {
+      const Scalar u0 = p.u0, w0 = p.w0;
+      Scalar u = p.u, w = p.w;
+      const Scalar *f = p.f, *size = p.size, *g = p.g;
       // Cheap rejections before the exact polish: a seed that is no root of (a, b), lies well
       // outside the first triangle, or repeats an earlier seed's root cannot add a path.
       using std::sqrt;
@@ -430,25 +441,62 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     // R's roots come in close clusters around one common root (double roots, rounding), and
     // the cluster's first member answered for it. A tried root that is no path does not settle
     // its v: another common root may share it (seen on RRR, where the b seeds then find it).
+    // The seeds of one polynomial at v: its real u-roots in range, best first.
+    auto seeds_of = [&](int which, Scalar v, Scalar* out) {
+      const Rows<Scalar>& rows = which == 0 ? fa : fb;
+      Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
+      rows.at(v, cu, rows.du);
+      const int count = find_roots<Capacity::kSize>(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
+      std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
+      for (int r = 0; r < count; ++r) ranked[r] = {other[which]->relative_value(us[r], v), us[r]};
+      std::sort(ranked, ranked + count);
+      const int kept = std::min(count, kSeedsPerRoot);
+      for (int r = 0; r < kept; ++r) out[r] = ranked[r].second;
+      return kept;
+    };
+    // Every root's a-seeds are tried whatever comes of the others, so they are found and
+    // polished up front, side by side in SIMD lanes (the same bits as one by one); b's seeds are
+    // only sought for a root that a's did not settle, as before.
+    thread_local std::vector<Polished> first_seeds;
+    thread_local std::vector<int> first_begin;
+    thread_local std::vector<Scalar> pu, pw, pf, psize, pg;
+    first_seeds.clear();
+    first_begin.assign(1, 0);
     for (const Scalar v : roots) {
-      bool settled = false;
-      for (int which = 0; which < kSeedSources && !settled; ++which) {
-        const Rows<Scalar>& rows = which == 0 ? fa : fb;
-        if (rows.du < 1) continue;
-        Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
-        rows.at(v, cu, rows.du);
-        const int count =
-            find_roots<Capacity::kSize>(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
-        std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
-        for (int r = 0; r < count; ++r) ranked[r] = {other[which]->relative_value(us[r], v), us[r]};
-        std::sort(ranked, ranked + count);
-        for (int r = 0; r < std::min(count, kSeedsPerRoot); ++r) {
-          const Seed seed = try_seed(ranked[r].second, v);
-          settled |= seed == Seed::kRepeat || seed == Seed::kPath;
-        }
+      if (fa.du >= 1) {
+        Scalar us[kSeedsPerRoot];
+        const int kept = seeds_of(0, v, us);
+        for (int r = 0; r < kept; ++r)
+          first_seeds.push_back(Polished{us[r], v, us[r], v, {}, {}, {}});
+      }
+      first_begin.push_back(int(first_seeds.size()));
+    }
+    if (!first_seeds.empty()) {
+      const size_t n = first_seeds.size();
+      pu.resize(n), pw.resize(n), pf.resize(2 * n), psize.resize(2 * n), pg.resize(4 * n);
+      for (size_t k = 0; k < n; ++k) pu[k] = first_seeds[k].u0, pw[k] = first_seeds[k].w0;
+      polish_seeds(fa, fb, seed_steps, int(n), pu.data(), pw.data(), pf.data(), psize.data(),
+                   pg.data());
+      for (size_t k = 0; k < n; ++k) {
+        Polished& p = first_seeds[k];
+        p.u = pu[k], p.w = pw[k];
+        std::copy_n(pf.data() + 2 * k, 2, p.f);
+        std::copy_n(psize.data() + 2 * k, 2, p.size);
+        std::copy_n(pg.data() + 4 * k, 4, p.g);
       }
     }
-    for (const auto& [u, w] : siblings) try_seed(u, w, true);
+    for (size_t root = 0; root < roots.size(); ++root) {
+      bool settled = false;
+      for (int k = first_begin[root]; k < first_begin[root + 1]; ++k) {
+        const Seed seed = try_seed(first_seeds[size_t(k)]);
+        settled |= seed == Seed::kRepeat || seed == Seed::kPath;
+      }
+      if (settled || fb.du < 1) continue;
+      Scalar us[kSeedsPerRoot];
+      const int kept = seeds_of(1, roots[root], us);
+      for (int r = 0; r < kept; ++r) try_seed(polish_one(us[r], roots[root]));
+    }
+    for (const auto& [u, w] : siblings) try_seed(polish_one(u, w), true);
     s.result.stats.seconds_validation += std::chrono::duration<double>(Clock::now() - t2).count();
   }
 }
