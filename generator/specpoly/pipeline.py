@@ -126,14 +126,15 @@ def _bezout_kernel(a_terms: list, b_terms: list) -> tuple[Kernel, int, int]:
     matrix = bezout_matrix(a.in_u(), b.in_u(), UniPoly(builder, ()))
     size = len(matrix)
     degree = max(entry.degree for row in matrix for entry in row)
-    zero = builder.const(0)
+    # R(v) is symmetric and many of its coefficients are structurally zero: only the upper
+    # triangle's other coefficients are written, which is all the determinant reads (T: 66 of
+    # 288 values; the stores of the rest were three quarters of the batched Bézout stage).
     outputs = []
     for i in range(size):
-        for j in range(size):
-            coeffs = matrix[i][j].coeffs
-            for k in range(degree + 1):
-                node = coeffs[k] if k < len(coeffs) else zero
-                outputs.append(("r", (i * size + j) * (degree + 1) + k, node))
+        for j in range(i, size):
+            for k, node in enumerate(matrix[i][j].coeffs):
+                if not builder.is_zero(node):
+                    outputs.append(("r", (i * size + j) * (degree + 1) + k, node))
     kernel = Kernel(
         "bezout", builder, tuple(a_inputs + b_inputs), tuple(outputs), ("a", "b"), ("r",)
     )
@@ -150,7 +151,7 @@ def _determinant_kernel(bezout: Kernel, size: int, degree: int) -> Kernel:
             coeffs = []
             for k in range(degree + 1):
                 index = (i * size + j) * (degree + 1) + k
-                if bezout.builder.is_zero(written[index]):
+                if index not in written:
                     coeffs.append(builder.const(0))
                     continue
                 name = f"r{i}_{j}_{k}"

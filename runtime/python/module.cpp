@@ -209,7 +209,16 @@ py::dict evaluate_typed(const ChainKernels<Scalar>& k, const Array& inputs) {
     for (int j = 0; j < k.input_count; ++j) x[j] = Scalar(in(i, j));
     k.coefficients(x.data(), ca.data(), cb.data(), scratch.data());
     // Chains solved by bisection have no unrolled Bézout or determinant to report.
-    if (k.bezout) k.bezout(ca.data(), cb.data(), cr.data(), scratch.data());
+    if (k.bezout) {
+      // The kernel writes R(v)'s upper triangle (cr's other entries stay zero); the lower one
+      // is its mirror, reported so that callers see the whole matrix.
+      k.bezout(ca.data(), cb.data(), cr.data(), scratch.data());
+      const int width = k.entry_degree + 1;
+      for (int row = 1; row < k.size; ++row)
+        for (int col = 0; col < row; ++col)
+          std::copy_n(cr.data() + (col * k.size + row) * width, width,
+                      cr.data() + (row * k.size + col) * width);
+    }
     if (k.determinant) k.determinant(cr.data(), cd.data(), scratch.data());
     for (int j = 0; j < k.terms_a; ++j) a.mutable_at(i, j) = double(ca[j]);
     for (int j = 0; j < k.terms_b; ++j) b.mutable_at(i, j) = double(cb[j]);

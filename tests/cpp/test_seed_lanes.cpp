@@ -52,7 +52,8 @@ void expect_same_bits_as_one_by_one() {
         const Rows<Scalar> a = random_system<Scalar>(g, da), b = random_system<Scalar>(g, db);
         const size_t n = size_t(count);
         std::vector<Scalar> u(n), v(n);
-        for (int k = 0; k < count; ++k) u[size_t(k)] = Scalar(unit(g)), v[size_t(k)] = Scalar(unit(g));
+        for (int k = 0; k < count; ++k)
+          u[size_t(k)] = Scalar(unit(g)), v[size_t(k)] = Scalar(unit(g));
         std::vector<Scalar> lu = u, lv = v, lf(2 * size_t(count)), ls(2 * size_t(count)),
                             lg(4 * size_t(count));
         specpoly::polish_seeds(a, b, steps, count, lu.data(), lv.data(), lf.data(), ls.data(),
@@ -63,8 +64,10 @@ void expect_same_bits_as_one_by_one() {
           const std::string where = "degrees " + std::to_string(da) + "/" + std::to_string(db) +
                                     ", steps " + std::to_string(steps) + ", seed " +
                                     std::to_string(k) + " of " + std::to_string(count);
-          EXPECT_TRUE(same_bits(su, lu[size_t(k)])) << where << ": u " << su << " vs " << lu[size_t(k)];
-          EXPECT_TRUE(same_bits(sv, lv[size_t(k)])) << where << ": v " << sv << " vs " << lv[size_t(k)];
+          EXPECT_TRUE(same_bits(su, lu[size_t(k)]))
+              << where << ": u " << su << " vs " << lu[size_t(k)];
+          EXPECT_TRUE(same_bits(sv, lv[size_t(k)]))
+              << where << ": v " << sv << " vs " << lv[size_t(k)];
           for (int i = 0; i < 2; ++i) {
             EXPECT_TRUE(same_bits(f[i], lf[2 * size_t(k) + i])) << where << ": f" << i;
             EXPECT_TRUE(same_bits(size[i], ls[2 * size_t(k) + i])) << where << ": size" << i;
@@ -72,7 +75,8 @@ void expect_same_bits_as_one_by_one() {
           for (int i = 0; i < 4; ++i)
             EXPECT_TRUE(same_bits(grad[i], lg[4 * size_t(k) + i])) << where << ": gradient " << i;
           const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-          const bool done = std::abs(f[0]) <= rounding * size[0] && std::abs(f[1]) <= rounding * size[1];
+          const bool done =
+              std::abs(f[0]) <= rounding * size[0] && std::abs(f[1]) <= rounding * size[1];
           (done ? converged : unconverged) += steps == 12;
           ++compared;
         }
@@ -83,7 +87,9 @@ void expect_same_bits_as_one_by_one() {
   EXPECT_GT(compared, 900);
 }
 
-TEST(SeedLanes, SameBitsAsNewtonPolishOneByOneInDouble) { expect_same_bits_as_one_by_one<double>(); }
+TEST(SeedLanes, SameBitsAsNewtonPolishOneByOneInDouble) {
+  expect_same_bits_as_one_by_one<double>();
+}
 
 TEST(SeedLanes, SameBitsAsNewtonPolishOneByOneInFloat) { expect_same_bits_as_one_by_one<float>(); }
 
