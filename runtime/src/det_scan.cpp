@@ -176,7 +176,7 @@ struct Evaluator {
   const Rows<Scalar>& b;
   int n;
   int count = 0;
-  std::vector<SignedLog<Scalar>> out;
+  std::vector<SignedLog<Scalar>>& out;
 
   const std::vector<SignedLog<Scalar>>& operator()(const std::vector<Scalar>& vs) {
     out.resize(vs.size());
@@ -191,20 +191,27 @@ struct Evaluator {
 template <typename Scalar>
 int scan_det_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar lo, Scalar hi,
                    const ScanSettings& settings, std::vector<Scalar>& roots) {
-  Evaluator<Scalar> det{a, b, n, 0, {}};
+  // Working lists kept per thread: allocated per call, they were 2% of an RR tuple (malloc and
+  // free alone).
+  thread_local std::vector<SignedLog<Scalar>> values;
+  thread_local std::vector<Scalar> vs;
+  thread_local std::vector<Sample<Scalar>> samples;
+  thread_local std::vector<Search<Scalar>> searches, spawned;
+  thread_local std::vector<size_t> first_trial;
+  vs.clear();
+  samples.clear();
+  searches.clear();
+  Evaluator<Scalar> det{a, b, n, 0, values};
   const int pieces = std::max(1, settings.pieces);
   // One sample beyond each end gives the end pieces neighbours, so a close pair at v = 0 or 1 is
   // searched like any other.
   const Scalar h = (hi - lo) / Scalar(pieces);
-  std::vector<Scalar> vs;
   for (int i = -1; i <= pieces + 1; ++i) vs.push_back(lo + h * Scalar(i));
-  std::vector<Sample<Scalar>> samples;
   {
     const auto& d = det(vs);
     for (size_t i = 0; i < vs.size(); ++i) samples.push_back({vs[i], d[i]});
   }
   const size_t first = roots.size();
-  std::vector<Search<Scalar>> searches, spawned;
   for (size_t i = 0; i + 1 < samples.size(); ++i) {
     const auto &s = samples[i], &t = samples[i + 1];
     if (s.d.sign == 0) {
@@ -233,7 +240,6 @@ int scan_det_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar l
     searches.push_back(dent);
   }
   const int lanes = bezout_lane_count<Scalar>();
-  std::vector<size_t> first_trial;
   while (true) {
     searches.erase(std::remove_if(searches.begin(), searches.end(),
                                   [&](Search<Scalar>& s) { return s.finish(settings, roots); }),
