@@ -105,9 +105,7 @@ struct CandidateLanes {
 
   // Values k of the tuples in lanes `lane[0..kW)` of an SoA array with `lanes` tuples per row.
   static B gather(const S* soa, int k, int lanes, const int* lane) {
-    alignas(64) S tmp[kW];
-    for (int i = 0; i < kW; ++i) tmp[i] = soa[k * lanes + lane[i]];
-    return L::load(tmp);
+    return L::gather_row(soa + k * lanes, lanes, lane);
   }
 
   static B load(const S* p) { return L::load(p); }
@@ -169,16 +167,18 @@ struct CandidateLanes {
       for (int c = 0; c < blk.cand_count[l]; ++c)
         if (blk.cand_ok[l][c]) lane[n] = l, slot[n++] = c;
     for (int base = 0; base < n; base += kWD) {
-      alignas(64) double u[kWD], v[kWD], geo[kGeometry][kWD];
+      alignas(64) double u[kWD], v[kWD];
+      alignas(64) int index[kWD];
       for (int i = 0; i < kWD; ++i) {
         const int k = std::min(base + i, n - 1);
+        index[i] = lane[k];
         u[i] = double(blk.cand_u[lane[k]][slot[k]]);
         v[i] = double(blk.cand_v[lane[k]][slot[k]]);
-        for (int g = 0; g < kGeometry; ++g) geo[g][i] = blk.geometry[g * blk.lanes + lane[k]];
       }
-      auto vec = [&](int g) {
-        return Vec3<D>{LD::load(geo[g]), LD::load(geo[g + 1]), LD::load(geo[g + 2])};
-      };
+      D geo[kGeometry];
+      for (int g = 0; g < kGeometry; ++g)
+        geo[g] = LD::gather_row(blk.geometry + g * blk.lanes, blk.lanes, index);
+      auto vec = [&](int g) { return Vec3<D>{geo[g], geo[g + 1], geo[g + 2]}; };
       const D du = LD::load(u), dv = LD::load(v);
       const D tol(blk.inside_tolerance);
       // inside_triangle; comparisons also reject non-finite (u, v).
@@ -187,7 +187,7 @@ struct CandidateLanes {
       const Vec3<D> x = barycentric(p0, p1, p2, du, dv);
       const LawCheck<D> law = check_law(K::kRefract, vec(kGeoStart), x, vec(kGeoEnd), p0, p1, p2,
                                         barycentric(vec(kGeoN0), vec(kGeoN1), vec(kGeoN2), du, dv),
-                                        LD::load(geo[kGeoEta]), D(blk.law_tolerance));
+                                        geo[kGeoEta], D(blk.law_tolerance));
       alignas(64) bool valid[kWD];
       alignas(64) double residual[kWD], px[3][kWD];
       LD::store_mask(inside && law.valid, valid);

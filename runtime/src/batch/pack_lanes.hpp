@@ -3,6 +3,8 @@
 // Phases::pack runs, in double lanes of this architecture.
 #pragma once
 
+#include <type_traits>
+
 #include "batch/lane_block.hpp"
 #include "specpoly/pack_geometry.hpp"
 #include "specpoly/simd/lanes.hpp"
@@ -28,9 +30,13 @@ struct PackLanes {
       D in[K::kInputCount], eta_side[1];
       pack_geometry(PackInput<D>{vec(kGeoStart), vec(kGeoEnd), p, n, &eta, 1}, in, eta_side);
       for (int k = 0; k < K::kInputCount; ++k) {
-        alignas(64) double tmp[kWD];
-        LD::store(in[k], tmp);
-        for (int i = 0; i < kWD; ++i) blk.in[k * lanes + base + i] = S(tmp[i]);
+        if constexpr (std::is_same_v<S, double>) {
+          LD::store(in[k], blk.in + k * lanes + base);
+        } else {
+          alignas(64) double tmp[kWD];
+          LD::store(in[k], tmp);
+          for (int i = 0; i < kWD; ++i) blk.in[k * lanes + base + i] = S(tmp[i]);
+        }
       }
     }
   }

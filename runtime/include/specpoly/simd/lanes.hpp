@@ -57,6 +57,7 @@ struct Lanes {
   static Scalar lane(B v, int) { return v; }
   static bool lane(Mask m, int) { return m; }
   static Mask none() { return false; }
+  static B gather_row(const Scalar* row, int, const int* index) { return row[index[0]]; }
 };
 
 template <typename B>
@@ -124,6 +125,30 @@ struct Lanes<B, std::enable_if_t<xsimd::is_batch<B>::value>> {
     return tmp[i];
   }
   static Mask none() { return Mask(false); }
+  // row[index[i]] in lane i, for a row of `width` values (a lane block's row: width kSize, or
+  // 2 kSize for double lanes reading a float block). AVX-512 loads the row and permutes it in
+  // registers; filling a buffer lane by lane and loading it back, as elsewhere, waits for the
+  // stores to retire (a vector load cannot be forwarded from eight scalar stores).
+  static B gather_row(const Scalar* row, int width, const int* index) {
+#if defined(__AVX512F__)
+    if constexpr (std::is_same<typename B::arch_type, xsimd::avx512f>::value) {
+      if constexpr (std::is_same<Scalar, double>::value) {
+        const __m512i i =
+            _mm512_cvtepi32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(index)));
+        if (width == kSize) return B(_mm512_permutexvar_pd(i, _mm512_loadu_pd(row)));
+        if (width == 2 * kSize)
+          return B(_mm512_permutex2var_pd(_mm512_loadu_pd(row), i, _mm512_loadu_pd(row + kSize)));
+      } else {
+        if (width == kSize)
+          return B(_mm512_permutexvar_ps(_mm512_loadu_si512(index), _mm512_loadu_ps(row)));
+      }
+    }
+#endif
+    (void)width;  // the buffer below reads only the indexed values
+    alignas(64) Scalar tmp[kSize];
+    for (int i = 0; i < kSize; ++i) tmp[i] = row[index[i]];
+    return B::load_aligned(tmp);
+  }
 };
 
 // Coefficients of largest magnitude m > 0 brought to unit size: the scalar path and the lanes
