@@ -81,10 +81,10 @@ class ChunkSolver {
       w.phases[i].emplace(queries[i], options_, kernels_);
       w.phases[i]->reset(w.states[i]);
     }
-    for (int g = 0; g < groups; ++g) {
-      transpose_in(queries, w, g, count);
-      stages_.pack(chain_, *w.groups[g]);
-    }
+    // All groups are transposed before any is packed: the pack stage loads each geometry row
+    // as a vector, which waits until the eight scalar stores that wrote it have retired.
+    for (int g = 0; g < groups; ++g) transpose_in(queries, w, g, count);
+    for (int g = 0; g < groups; ++g) stages_.pack(chain_, *w.groups[g]);
     lap(w.times.pack);
     for (int g = 0; g < groups; ++g) stages_.coefficients(chain_, *w.groups[g]);
     lap(w.times.coefficients);
