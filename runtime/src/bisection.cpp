@@ -437,10 +437,6 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     // Of one polynomial's roots, the common root is where the other polynomial is smallest
     // (relative to its term sizes); the best few are polished, not all of them.
     const Rows<Scalar>* other[2] = {&fb, &fa};
-    // A root of det R is settled by a path, or by a seed that leads to a root tried before: det
-    // R's roots come in close clusters around one common root (double roots, rounding), and
-    // the cluster's first member answered for it. A tried root that is no path does not settle
-    // its v: another common root may share it (seen on RRR, where the b seeds then find it).
     // The seeds of one polynomial at v: its real u-roots in range, best first.
     auto seeds_of = [&](int which, Scalar v, Scalar* out) {
       const Rows<Scalar>& rows = which == 0 ? fa : fb;
@@ -485,6 +481,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
         std::copy_n(pg.data() + 4 * k, 4, p.g);
       }
     }
+    // A root of det R is settled by a path, or by a seed that leads to a root tried before: det
+    // R's roots come in close clusters around one common root (double roots, rounding), and
+    // the cluster's first member answered for it. A tried root that is no path does not settle
+    // its v: another common root may share it (seen on RRR, where the b seeds then find it).
     for (size_t root = 0; root < roots.size(); ++root) {
       bool settled = false;
       for (int k = first_begin[root]; k < first_begin[root + 1]; ++k) {
