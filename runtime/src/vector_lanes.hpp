@@ -3,24 +3,22 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <type_traits>
 
 namespace specpoly::vector_lanes {
 
+// Scalar is float or double; I holds integers of its width (comparison results, bit patterns).
 template <typename Scalar>
-struct Lanes;
-template <>
-struct Lanes<double> {
-  typedef double V __attribute__((vector_size(64)));
-  typedef std::int64_t I __attribute__((vector_size(64)));
-  static constexpr int kBits = 52, kBias = 1023;
-  static constexpr std::int64_t kExponentMask = 0x7ff;
-};
-template <>
-struct Lanes<float> {
-  typedef float V __attribute__((vector_size(64)));
-  typedef std::int32_t I __attribute__((vector_size(64)));
-  static constexpr int kBits = 23, kBias = 127;
-  static constexpr std::int32_t kExponentMask = 0xff;
+struct Lanes {
+  using Int = std::conditional_t<sizeof(Scalar) == 8, std::int64_t, std::int32_t>;
+  typedef Scalar V __attribute__((vector_size(64)));
+  typedef Int I __attribute__((vector_size(64)));
+  // The IEEE layout: mantissa bits, exponent bias, and the exponent field's mask (after the
+  // shift by kBits).
+  static constexpr int kBits = std::numeric_limits<Scalar>::digits - 1;
+  static constexpr int kBias = std::numeric_limits<Scalar>::max_exponent - 1;
+  static constexpr Int kExponentMask = Int((Int(1) << (8 * sizeof(Scalar) - 1 - kBits)) - 1);
 };
 
 }  // namespace specpoly::vector_lanes
