@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "specpoly/chain_table.hpp"
 #include "vector_lanes.hpp"
 
 namespace specpoly {
@@ -17,39 +16,20 @@ struct SeedLanes {
   static constexpr int kWidth = int(sizeof(V) / sizeof(Scalar));
 
   static V splat(Scalar x) { return V{} + x; }
-  static V abs(V x) { return x < 0 ? -x : x; }
+  // std::abs lane by lane: the sign bit cleared (x < 0 ? -x : x would keep -0).
+  static V abs(V x) {
+    using Int = typename vector_lanes::Lanes<Scalar>::Int;
+    return (V)((I)x & ~(I{} + std::numeric_limits<Int>::min()));
+  }
   static bool all(I m) {
     for (int l = 0; l < kWidth; ++l)
       if (!m[l]) return false;
     return true;
   }
 
-  // Rows::evaluate in every lane: the coefficients are shared, the points are the lanes'.
   static void evaluate(const Rows<Scalar>& p, V u, V v, V& f, V& fu, V& fv, V& size) {
-    V pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1], apv[Capacity::kVDegree + 1];
-    pv[0] = apv[0] = splat(Scalar(1));
-    dpv[0] = splat(Scalar(0));
-    for (int j = 1; j <= p.dv; ++j) {
-      dpv[j] = splat(Scalar(j)) * pv[j - 1];
-      pv[j] = pv[j - 1] * v;
-      apv[j] = abs(pv[j]);
-    }
-    const V au = abs(u);
-    f = fu = fv = size = splat(Scalar(0));
-    for (int i = p.du; i >= 0; --i) {
-      const Scalar* row = p.c.data() + size_t(i) * (p.dv + 1);
-      V r = splat(Scalar(0)), rv = r, ra = r;
-      for (int j = 0; j < p.width[size_t(i)]; ++j) {
-        const V c = splat(row[j]);
-        r += c * pv[j];
-        rv += c * dpv[j];
-        ra += splat(std::abs(row[j])) * apv[j];
-      }
-      fu = fu * u + f;
-      f = f * u + r;
-      fv = fv * u + rv;
-      size = size * au + ra;
-    }
+    p.evaluate_at(
+        u, v, f, fu, fv, size, [](Scalar x) { return splat(x); }, [](V x) { return abs(x); });
   }
 
   // newton_polish in every lane: a lane that stops keeps the values of its last evaluation.

@@ -77,24 +77,36 @@ struct Rows {
   // each power of u three contiguous dot products, which is what the Newton polish of every
   // candidate spends its time on.
   void evaluate(Scalar u, Scalar v, Scalar& f, Scalar& fu, Scalar& fv, Scalar& size) const {
-    using std::abs;
-    Scalar pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1], apv[Capacity::kVDegree + 1];
-    pv[0] = apv[0] = Scalar(1);
-    dpv[0] = Scalar(0);
+    evaluate_at(
+        u, v, f, fu, fv, size, [](Scalar x) { return x; },
+        [](Scalar x) {
+          using std::abs;
+          return abs(x);
+        });
+  }
+
+  // evaluate() at points of any type T: Scalar, or a vector of points (seed_lanes.cpp polishes
+  // one seed per SIMD lane), with its broadcast of a Scalar and its magnitude. The operations
+  // and their order are the same for every T, so each lane has the scalar evaluation's bits.
+  template <typename T, typename Splat, typename Abs>
+  void evaluate_at(T u, T v, T& f, T& fu, T& fv, T& size, Splat splat, Abs abs) const {
+    T pv[Capacity::kVDegree + 1], dpv[Capacity::kVDegree + 1], apv[Capacity::kVDegree + 1];
+    pv[0] = apv[0] = splat(Scalar(1));
+    dpv[0] = splat(Scalar(0));
     for (int j = 1; j <= dv; ++j) {
-      dpv[j] = Scalar(j) * pv[j - 1];
+      dpv[j] = splat(Scalar(j)) * pv[j - 1];
       pv[j] = pv[j - 1] * v;
       apv[j] = abs(pv[j]);
     }
-    const Scalar au = abs(u);
-    f = fu = fv = size = Scalar(0);
+    const T au = abs(u);
+    f = fu = fv = size = splat(Scalar(0));
     for (int i = du; i >= 0; --i) {
       const Scalar* row = c.data() + size_t(i) * (dv + 1);
-      Scalar r = Scalar(0), rv = Scalar(0), ra = Scalar(0);
+      T r = splat(Scalar(0)), rv = r, ra = r;
       for (int j = 0; j < width[size_t(i)]; ++j) {
-        r += row[j] * pv[j];
-        rv += row[j] * dpv[j];
-        ra += abs(row[j]) * apv[j];
+        r += splat(row[j]) * pv[j];
+        rv += splat(row[j]) * dpv[j];
+        ra += splat(std::abs(row[j])) * apv[j];
       }
       fu = fu * u + f;
       f = f * u + r;
