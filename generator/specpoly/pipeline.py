@@ -143,7 +143,7 @@ def _bezout_kernel(a_terms: list, b_terms: list) -> tuple[Kernel, int, int]:
 
 def _determinant_kernel(bezout: Kernel, size: int, degree: int) -> Kernel:
     builder = Builder()
-    written = {index: node for _, index, node in bezout.outputs}
+    written = {index for _, index, _ in bezout.outputs}
     inputs = []
     rows: list[list[UniPoly]] = [[UniPoly(builder, ())] * size for _ in range(size)]
     for i in range(size):
