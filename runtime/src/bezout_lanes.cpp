@@ -73,33 +73,63 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
     for (int i = 0; i < n; ++i) row[i] = m + size_t(i) * n;
     I sign = I{} + 1, dead = I{}, exponent = I{};
     V mantissa = V{} + Scalar(1);
-    for (int k = 0; k < n; ++k) {
-      V best = row[k][k] < 0 ? -row[k][k] : row[k][k];
-      I p = I{} + Int(k);
-      for (int i = k + 1; i < n; ++i) {
-        const V x = row[i][k] < 0 ? -row[i][k] : row[i][k];
+    // Pivot search on column k among rows k.., the exchange of columns `from`.. of the rows, and
+    // the pivot's factor in the determinant; sets `inverse` to 1 / pivot (a pivot of 1 in a lane
+    // already singular). Not a returned vector: a lambda's vector return trips GCC's ABI warning.
+    auto pivot_on = [&](int k, int from, V& inverse) {
+      // Four running maxima over consecutive blocks of the rows: one over all of them made each
+      // row's compare wait for the last, and was a third of the elimination. Each block keeps
+      // its first largest entry, and a later block replaces an earlier one only when strictly
+      // larger: the row a single scan picks. Blocks after the first start below any magnitude,
+      // so a NaN is never picked unless in row k, as in a single scan.
+      const int q = (n - k + 3) / 4;
+      V b0 = row[k][k], b1 = V{} - Scalar(1), b2 = b1, b3 = b1;
+      L::clear_sign(b0);
+      I a0 = I{} + Int(k), a1 = a0, a2 = a0, a3 = a0;
+      auto scan = [&](int i, V& best, I& at) {
+        V x = row[i][k];
+        L::clear_sign(x);
         const I up = x > best;
         best = up ? x : best;
-        p = up ? I{} + Int(i) : p;
+        at = up ? I{} + Int(i) : at;
+      };
+      for (int t = 1; t < q; ++t) scan(k + t, b0, a0);
+      for (int t = 0; t < q; ++t) {
+        if (k + q + t < n) scan(k + q + t, b1, a1);
+        if (k + 2 * q + t < n) scan(k + 2 * q + t, b2, a2);
+        if (k + 3 * q + t < n) scan(k + 3 * q + t, b3, a3);
       }
-      dead |= best == 0;
+      auto merge = [](V& best, I& at, const V& later, const I& later_at) {
+        const I up = later > best;
+        best = up ? later : best;
+        at = up ? later_at : at;
+      };
+      merge(b2, a2, b3, a3);
+      merge(b1, a1, b2, a2);
+      merge(b0, a0, b1, a1);
+      const I p = a0;
+      dead |= b0 == 0;
       sign = p != Int(k) ? -sign : sign;
+      // The lanes' pivot rows as integers, stored once: reading lanes of the vector in the loops
+      // below extracted each one again (a sixth of the elimination).
+      alignas(64) Int pivot_row[kWidth];
+      std::memcpy(pivot_row, &p, sizeof p);
       bool uniform = true;
-      for (int l = 1; l < kWidth; ++l) uniform &= p[l] == p[0];
+      for (int l = 1; l < kWidth; ++l) uniform &= pivot_row[l] == pivot_row[0];
       if (uniform) {
-        std::swap(row[k], row[p[0]]);
+        std::swap(row[k], row[pivot_row[0]]);
       } else {
         // Only the rows some lane picked take part: at most one per lane, found from the lanes'
         // pivot indices rather than by testing every row below k against every lane.
         for (int l = 0; l < kWidth; ++l) {
-          const int i = int(p[l]);
+          const int i = int(pivot_row[l]);
           bool first = i != k;
-          for (int q = 0; q < l && first; ++q) first = int(p[q]) != i;
+          for (int q = 0; q < l && first; ++q) first = int(pivot_row[q]) != i;
           if (!first) continue;
           const I hit = p == Int(i);
           V* top = row[k];
           V* other = row[i];
-          for (int j = k; j < n; ++j) {
+          for (int j = from; j < n; ++j) {
             const V t = top[j];
             top[j] = hit ? other[j] : t;
             other[j] = hit ? t : other[j];
@@ -115,32 +145,59 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       exponent += ((bits >> L::kBits) & L::kExponentMask) - L::kBias;
       bits = (bits & ~(I{} + (L::kExponentMask << L::kBits))) | (I{} + (Int(L::kBias) << L::kBits));
       std::memcpy(&mantissa, &bits, sizeof bits);
-      // Read in place: each entry is loaded once per pass below anyway, and a copy of the row
-      // became a `rep movs` whose start-up cost 5% of the elimination.
-      const V* pivot_row = row[k];
-      const V inverse = Scalar(1) / pivot;
-      // Four rows per pass over the pivot row: its loads and the loop's overhead are shared, and
-      // every entry is updated by the same operation as one row at a time.
-      int i = k + 1;
+      inverse = Scalar(1) / pivot;
+    };
+    // Two elimination steps per pass over the trailing rows: each entry is loaded and stored
+    // once for both (the stores bounded the one-step form), and is updated by the same two
+    // operations, in the same order, as by two single steps. Step k's multipliers are kept in
+    // column k, which step k + 1's exchange carries along with the rows.
+    for (int k = 0; k < n; k += 2) {
+      V inverse, inverse1;
+      pivot_on(k, k, inverse);
+      if (k + 1 == n) break;
+      const V* pk = row[k];
+      for (int i = k + 1; i < n; ++i) {
+        V* r = row[i];
+        const V f = r[k] * inverse;
+        r[k] = f;
+        r[k + 1] -= f * pk[k + 1];
+      }
+      pivot_on(k + 1, k, inverse1);
+      V* pk1 = row[k + 1];
+      {
+        const V f = pk1[k];
+        for (int j = k + 2; j < n; ++j) pk1[j] -= f * pk[j];
+      }
+      // Four rows per pass over the pivot rows: their loads and the loop's overhead are shared.
+      int i = k + 2;
       for (; i + 4 <= n; i += 4) {
         V* r0 = row[i];
         V* r1 = row[i + 1];
         V* r2 = row[i + 2];
         V* r3 = row[i + 3];
-        const V f0 = r0[k] * inverse, f1 = r1[k] * inverse, f2 = r2[k] * inverse,
-                f3 = r3[k] * inverse;
-        for (int j = k + 1; j < n; ++j) {
-          const V p = pivot_row[j];
-          r0[j] -= f0 * p;
-          r1[j] -= f1 * p;
-          r2[j] -= f2 * p;
-          r3[j] -= f3 * p;
+        const V f0 = r0[k], f1 = r1[k], f2 = r2[k], f3 = r3[k];
+        const V g0 = r0[k + 1] * inverse1, g1 = r1[k + 1] * inverse1, g2 = r2[k + 1] * inverse1,
+                g3 = r3[k + 1] * inverse1;
+        for (int j = k + 2; j < n; ++j) {
+          const V p = pk[j], q = pk1[j];
+          V t0 = r0[j], t1 = r1[j], t2 = r2[j], t3 = r3[j];
+          t0 -= f0 * p;
+          t1 -= f1 * p;
+          t2 -= f2 * p;
+          t3 -= f3 * p;
+          r0[j] = t0 - g0 * q;
+          r1[j] = t1 - g1 * q;
+          r2[j] = t2 - g2 * q;
+          r3[j] = t3 - g3 * q;
         }
       }
       for (; i < n; ++i) {
         V* r = row[i];
-        const V f = r[k] * inverse;
-        for (int j = k + 1; j < n; ++j) r[j] -= f * pivot_row[j];
+        const V f = r[k], g = r[k + 1] * inverse1;
+        for (int j = k + 2; j < n; ++j) {
+          const V t = r[j] - f * pk[j];
+          r[j] = t - g * pk1[j];
+        }
       }
     }
     for (int l = 0; l < kWidth && start + l < count; ++l) {

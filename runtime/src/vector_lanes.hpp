@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -19,6 +20,15 @@ struct Lanes {
   static constexpr int kBits = std::numeric_limits<Scalar>::digits - 1;
   static constexpr int kBias = std::numeric_limits<Scalar>::max_exponent - 1;
   static constexpr Int kExponentMask = Int((Int(1) << (8 * sizeof(Scalar) - 1 - kBits)) - 1);
+  // x = |x| by clearing the sign bit: one instruction, where x < 0 ? -x : x is a compare and a
+  // blend. In place: a function returning a 64-byte vector trips GCC's ABI warning outside the
+  // target clones.
+  static void clear_sign(V& x) {
+    I bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    bits &= std::numeric_limits<Int>::max();
+    std::memcpy(&x, &bits, sizeof bits);
+  }
 };
 
 }  // namespace specpoly::vector_lanes
