@@ -56,12 +56,23 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
     };
     at(a, av);
     at(b, bv);
-    for (int i = 0; i < n; ++i)
-      for (int j = i; j < n; ++j) m[i * n + j] = av[i] * bv[j + 1] - bv[i] * av[j + 1];
-    for (int i = 1; i < n - 1; ++i)
-      for (int j = i; j < n - 1; ++j) m[i * n + j] += m[(i - 1) * n + j + 1];
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < i; ++j) m[i * n + j] = m[j * n + i];
+    // The recurrence m[i][j] = d[i][j] + m[i - 1][j + 1], d[i][j] = a_i b_(j+1) - b_i a_(j+1),
+    // along each anti-diagonal i + j = s from its first entry on or above the diagonal, with
+    // the running sum in a register, and each entry stored once on either side of the diagonal
+    // (R is symmetric): a pass for d, one for the sums and one for the mirror stored every entry
+    // three times. The same additions in the same order.
+    for (int s = 0; s <= 2 * (n - 1); ++s) {
+      int i = std::max(0, s - (n - 1));
+      V sum = av[i] * bv[s - i + 1] - bv[i] * av[s - i + 1];
+      for (;;) {
+        const int j = s - i;
+        m[i * n + j] = sum;
+        m[j * n + i] = sum;
+        if (2 * ++i > s) break;
+        const V d = av[i] * bv[s - i + 1] - bv[i] * av[s - i + 1];
+        sum = d + sum;
+      }
+    }
     if (matrices)
       for (int l = 0; l < kWidth && start + l < count; ++l)
         for (int e = 0; e < n * n; ++e) matrices[size_t(start + l) * n * n + e] = m[e][l];
