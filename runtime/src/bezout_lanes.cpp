@@ -130,22 +130,25 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       if (uniform) {
         std::swap(row[k], row[pivot_row[0]]);
       } else {
-        // Only the rows some lane picked take part: at most one per lane, found from the lanes'
-        // pivot indices rather than by testing every row below k against every lane.
-        for (int l = 0; l < kWidth; ++l) {
-          const int i = int(pivot_row[l]);
-          bool first = i != k;
-          for (int q = 0; q < l && first; ++q) first = int(pivot_row[q]) != i;
-          if (!first) continue;
-          const I hit = p == Int(i);
-          V* top = row[k];
-          V* other = row[i];
-          for (int j = from; j < n; ++j) {
-            const V t = top[j];
-            top[j] = hit ? other[j] : t;
-            other[j] = hit ? t : other[j];
+        // Only the rows some lane picked take part, at most one per lane: a set of row bits
+        // built from the lanes' pivot rows without a branch, then walked (a search for each
+        // lane's row among the earlier lanes' mispredicted its branches).
+        std::uint64_t picked[kMaxOrder / 64] = {};
+        for (int l = 0; l < kWidth; ++l)
+          picked[pivot_row[l] >> 6] |= std::uint64_t(1) << (pivot_row[l] & 63);
+        picked[k >> 6] &= ~(std::uint64_t(1) << (k & 63));
+        for (int w = k >> 6; w <= (n - 1) >> 6; ++w)
+          for (std::uint64_t bits = picked[w]; bits != 0; bits &= bits - 1) {
+            const int i = w * 64 + __builtin_ctzll(bits);
+            const I hit = p == Int(i);
+            V* top = row[k];
+            V* other = row[i];
+            for (int j = from; j < n; ++j) {
+              const V t = top[j];
+              top[j] = hit ? other[j] : t;
+              other[j] = hit ? t : other[j];
+            }
           }
-        }
       }
       const V pivot = dead ? V{} + Scalar(1) : row[k][k];
       sign = pivot < 0 ? -sign : sign;
