@@ -450,37 +450,43 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       for (int r = 0; r < kept; ++r) out[r] = ranked[r].second;
       return kept;
     };
-    // Every root's a-seeds are tried whatever comes of the others, so they are found and
-    // polished up front, side by side in SIMD lanes (the same bits as one by one); b's seeds are
-    // only sought for a root that a's did not settle, as before.
-    thread_local std::vector<Polished> first_seeds;
-    thread_local std::vector<int> first_begin;
+    // polish_one of every seed (u0, w0) of `seeds`, side by side in SIMD lanes (the same bits as
+    // one by one), into `out`.
     thread_local std::vector<Scalar> pu, pw, pf, psize, pg;
-    first_seeds.clear();
-    first_begin.assign(1, 0);
-    for (const Scalar v : roots) {
-      if (fa.du >= 1) {
-        Scalar us[kSeedsPerRoot];
-        const int kept = seeds_of(0, v, us);
-        for (int r = 0; r < kept; ++r)
-          first_seeds.push_back(Polished{us[r], v, us[r], v, {}, {}, {}});
-      }
-      first_begin.push_back(int(first_seeds.size()));
-    }
-    if (!first_seeds.empty()) {
-      const size_t n = first_seeds.size();
+    auto polish_all = [&](const std::vector<std::pair<Scalar, Scalar>>& seeds,
+                          std::vector<Polished>& out) {
+      const size_t n = seeds.size();
+      out.resize(n);
+      if (n == 0) return;
       pu.resize(n), pw.resize(n), pf.resize(2 * n), psize.resize(2 * n), pg.resize(4 * n);
-      for (size_t k = 0; k < n; ++k) pu[k] = first_seeds[k].u0, pw[k] = first_seeds[k].w0;
+      for (size_t k = 0; k < n; ++k) pu[k] = seeds[k].first, pw[k] = seeds[k].second;
       polish_seeds(fa, fb, seed_steps, int(n), pu.data(), pw.data(), pf.data(), psize.data(),
                    pg.data());
       for (size_t k = 0; k < n; ++k) {
-        Polished& p = first_seeds[k];
+        Polished& p = out[k];
+        p.u0 = seeds[k].first, p.w0 = seeds[k].second;
         p.u = pu[k], p.w = pw[k];
         std::copy_n(pf.data() + 2 * k, 2, p.f);
         std::copy_n(psize.data() + 2 * k, 2, p.size);
         std::copy_n(pg.data() + 4 * k, 4, p.g);
       }
+    };
+    // Every root's a-seeds are tried whatever comes of the others, so they are found and
+    // polished up front; b's seeds are only sought for a root that a's did not settle, as before.
+    thread_local std::vector<std::pair<Scalar, Scalar>> a_seeds;
+    thread_local std::vector<Polished> first_seeds, sibling_seeds;
+    thread_local std::vector<int> first_begin;
+    a_seeds.clear();
+    first_begin.assign(1, 0);
+    for (const Scalar v : roots) {
+      if (fa.du >= 1) {
+        Scalar us[kSeedsPerRoot];
+        const int kept = seeds_of(0, v, us);
+        for (int r = 0; r < kept; ++r) a_seeds.emplace_back(us[r], v);
+      }
+      first_begin.push_back(int(a_seeds.size()));
     }
+    polish_all(a_seeds, first_seeds);
     // A root of det R is settled by a path, or by a seed that leads to a root tried before: det
     // R's roots come in close clusters around one common root (double roots, rounding), and
     // the cluster's first member answered for it. A tried root that is no path does not settle
@@ -494,9 +500,14 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       if (settled || fb.du < 1) continue;
       Scalar us[kSeedsPerRoot];
       const int kept = seeds_of(1, roots[root], us);
+      // One by one: in lanes, one or two seeds left the rest idle and took longer (RR 36.4 ->
+      // 37.8 us).
       for (int r = 0; r < kept; ++r) try_seed(polish_one(us[r], roots[root]));
     }
-    for (const auto& [u, w] : siblings) try_seed(polish_one(u, w), true);
+    // The siblings' polishes do not depend on one another's outcomes: all of them up front, then
+    // tried in order.
+    polish_all(siblings, sibling_seeds);
+    for (const Polished& p : sibling_seeds) try_seed(p, true);
     s.result.stats.seconds_validation += std::chrono::duration<double>(Clock::now() - t2).count();
   }
 }
