@@ -1,7 +1,7 @@
 """IR kernels -> C++ statements -> Jinja2 templates -> files in generated/.
 
-Rendering is deterministic: statement order is node-creation order, names derive from node
-indices, and no timestamps or host details are written.
+Rendering is deterministic: statements come in a fixed depth-first order from the outputs, names
+derive from node indices, and no timestamps or host details are written.
 """
 
 from __future__ import annotations
@@ -40,9 +40,41 @@ class KernelText:
     flops: int
 
 
+def emission_order(kernel: Kernel) -> list[int]:
+    """Live nodes in depth-first post-order from the outputs, in output order.
+
+    Each value is computed just before its first use. In creation order, the determinants
+    computed many products long before the sums that read them: more temporaries were live than
+    there are registers, and the compiled kernels spilled (T's determinant took 740 ns per AVX-512
+    batch, 635 ns in this order; Sethi-Ullman ordering of the operands took 810). Operands precede
+    their uses in any such order, and each statement is unchanged, so the kernels compute the
+    same values bit for bit.
+    """
+    nodes = kernel.builder.nodes
+    order: list[int] = []
+    seen: set[int] = set()
+    for _, _, root in kernel.outputs:
+        stack = [(root, False)]
+        while stack:
+            x, expanded = stack.pop()
+            if expanded:
+                order.append(x)
+                continue
+            if x in seen:
+                continue
+            seen.add(x)
+            stack.append((x, True))
+            node = nodes[x]
+            if node[0] in ("add", "mul"):
+                stack.extend([(node[2], False), (node[1], False)])
+            elif node[0] == "neg":
+                stack.append((node[1], False))
+    return order
+
+
 def _print_kernel(kernel: Kernel, printer: ScalarCxxPrinter) -> KernelText:
     nodes = kernel.builder.nodes
-    live = kernel.live_nodes()
+    live = emission_order(kernel)
     symbols: dict[int, sympy.Expr] = {}
     statements: list[str] = []
     inputs = {name: (array, index) for name, array, index in kernel.inputs}
