@@ -216,8 +216,9 @@ class ChunkSolver {
         ++stats.rejected;
         continue;
       }
-      const double* x = blk.cand_x[lane][c];
-      ph.record_path(s, blk.cand_u[lane][c], blk.cand_v[lane][c], Vec3<double>{x[0], x[1], x[2]},
+      // The position by reference where the lanes left it: a copy built here just before the
+      // call was reloaded in wider pieces than it was stored in, and stalled store forwarding.
+      ph.record_path(s, blk.cand_u[lane][c], blk.cand_v[lane][c], blk.cand_x[lane][c],
                      blk.cand_residual[lane][c], blk.cand_g[lane][c], &siblings);
     }
     if (siblings.empty()) return Route::kLanes;

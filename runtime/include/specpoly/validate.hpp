@@ -52,8 +52,12 @@ inline const PathVertex& first_vertex(const FoundVertex& p) { return p.vertex; }
 // already there wins a tie), in the place of the first. Merging into the first repeat alone let
 // the kept answer move within `same` of another one (A and B just over `same` apart, then C
 // between them with a lower residual than A's replaced A), so the list held one path twice.
+//
+// Always inlined: for the batch API's small answers, a call took the answer by value through the
+// stack, and reloading it there in wider pieces than its fields were stored in stalled store
+// forwarding (about 5% of an R tuple).
 template <typename P>
-void add_path(std::vector<P>& paths, P path, double same) {
+[[gnu::always_inline]] inline void add_path(std::vector<P>& paths, P path, double same) {
   const PathVertex at = first_vertex(path);
   auto repeats = [&](const P& p) {
     const PathVertex& y = first_vertex(p);

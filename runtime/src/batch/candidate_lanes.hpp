@@ -199,7 +199,7 @@ struct CandidateLanes {
         const int l = lane[base + i], c = slot[base + i];
         blk.cand_valid[l][c] = valid[i];
         blk.cand_residual[l][c] = residual[i];
-        for (int k = 0; k < 3; ++k) blk.cand_x[l][c][k] = px[k][i];
+        blk.cand_x[l][c] = Vec3<double>{px[0][i], px[1][i], px[2][i]};
       }
     }
   }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "specpoly/chain_table.hpp"
+#include "specpoly/vec3.hpp"
 
 namespace specpoly::batch {
 
@@ -76,7 +77,7 @@ struct LaneBlock {
   // residual, and the surface point.
   bool cand_valid[kMaxLanes][kMaxCandidates];
   double cand_residual[kMaxLanes][kMaxCandidates];
-  double cand_x[kMaxLanes][kMaxCandidates][3];
+  Vec3<double> cand_x[kMaxLanes][kMaxCandidates];
   int cand_count[kMaxLanes];
 };
 
