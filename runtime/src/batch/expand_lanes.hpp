@@ -114,8 +114,12 @@ struct ExpandLanes {
                                                            det_touch_tolerance<S>());
       for (int i = 0; i < LD::kSize; ++i) {
         const int lane = base + i;
-        blk.root_count[lane] = out.count[i];
-        for (int r = 0; r < out.count[i]; ++r) blk.roots[lane][r] = S(out.roots[i][r]);
+        const int count = out.count[i];
+        blk.root_count[lane] = count;
+        // A fixed trip count with the test inside: the loop to count became a call of memcpy for
+        // a few bytes (1.3% of an R tuple).
+        for (int r = 0; r < K::kDetDegree; ++r)
+          if (r < count) blk.roots[lane][r] = S(out.roots[i][r]);
         if (out.fallback[i]) blk.flags[lane] |= kLaneRootsScalar;
       }
     }
