@@ -18,8 +18,8 @@ struct SeedLanes {
   static V splat(Scalar x) { return V{} + x; }
   // std::abs lane by lane: the sign bit cleared (x < 0 ? -x : x would keep -0).
   static V abs(V x) {
-    using Int = typename vector_lanes::Lanes<Scalar>::Int;
-    return (V)((I)x & ~(I{} + std::numeric_limits<Int>::min()));
+    vector_lanes::Lanes<Scalar>::clear_sign(x);
+    return x;
   }
   static bool all(I m) {
     for (int l = 0; l < kWidth; ++l)
