@@ -14,16 +14,16 @@ namespace {
 
 using vector_lanes::Lanes;
 
-template <typename Scalar>
+template <typename Scalar, int kBytes>
 void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* vs, int count,
                   SignedLog<Scalar>* out, Scalar* matrices) {
-  using L = Lanes<Scalar>;
+  using L = Lanes<Scalar, kBytes>;
   using V = typename L::V;
   using I = typename L::I;
   using Int = std::remove_reference_t<decltype(I{}[0])>;
   constexpr int kWidth = int(sizeof(V) / sizeof(Scalar));
-  // Byte storage aligned by hand: the vector types' 64-byte alignment is more than the default
-  // allocator promises for every standard library.
+  // Byte storage aligned by hand: the vector types' alignment (up to 64 bytes) is more than the
+  // default allocator promises for every standard library.
   thread_local std::vector<unsigned char> storage;
   const size_t vectors =
       size_t(n) * size_t(n) + 2 * size_t(n + 2) + size_t(std::max(a.dv, b.dv) + 1);
@@ -224,24 +224,38 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
   }
 }
 
+template <typename Scalar>
+struct Determinants {
+  template <int kBytes>
+  static void run(const Rows<Scalar>* a, const Rows<Scalar>* b, int n, const Scalar* v, int count,
+                  SignedLog<Scalar>* out, Scalar* matrices) {
+    determinants<Scalar, kBytes>(*a, *b, n, v, count, out, matrices);
+  }
+};
+
 }  // namespace
 
-#define SPECPOLY_CLONES __attribute__((flatten, target_clones("avx512f", "avx2", "default")))
+int native_vector_bytes() { return vector_lanes::native_bytes(); }
 
-SPECPOLY_CLONES void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n,
-                                         const double* v, int count, SignedLog<double>* out) {
-  determinants(a, b, n, v, count, out, static_cast<double*>(nullptr));
+// A call of up to bezout_lane_count values is one pass at 64-byte lanes and two or four at
+// narrower ones; the values per call stay fixed, so the scan's steps (and answers) do not depend
+// on the CPU.
+void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n, const double* v,
+                         int count, SignedLog<double>* out, int vector_bytes) {
+  vector_lanes::dispatch<Determinants<double>>(vector_bytes, &a, &b, n, v, count, out,
+                                               static_cast<double*>(nullptr));
 }
-SPECPOLY_CLONES void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n,
-                                         const float* v, int count, SignedLog<float>* out) {
-  determinants(a, b, n, v, count, out, static_cast<float*>(nullptr));
+void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n, const float* v,
+                         int count, SignedLog<float>* out, int vector_bytes) {
+  vector_lanes::dispatch<Determinants<float>>(vector_bytes, &a, &b, n, v, count, out,
+                                              static_cast<float*>(nullptr));
 }
 
 template <typename Scalar>
 void bezout_matrices(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* v,
                      int count, Scalar* out) {
   std::vector<SignedLog<Scalar>> unused(static_cast<size_t>(count));
-  determinants(a, b, n, v, count, unused.data(), out);
+  vector_lanes::run_baseline<Determinants<Scalar>>(&a, &b, n, v, count, unused.data(), out);
 }
 template void bezout_matrices<float>(const Rows<float>&, const Rows<float>&, int, const float*, int,
                                      float*);

@@ -9,16 +9,16 @@
 namespace specpoly {
 namespace {
 
-template <typename Scalar>
+template <typename Scalar, int kBytes>
 struct SeedLanes {
-  using V = typename vector_lanes::Lanes<Scalar>::V;
-  using I = typename vector_lanes::Lanes<Scalar>::I;
+  using V = typename vector_lanes::Lanes<Scalar, kBytes>::V;
+  using I = typename vector_lanes::Lanes<Scalar, kBytes>::I;
   static constexpr int kWidth = int(sizeof(V) / sizeof(Scalar));
 
   static V splat(Scalar x) { return V{} + x; }
   // std::abs lane by lane: the sign bit cleared (x < 0 ? -x : x would keep -0).
   static V abs(V x) {
-    vector_lanes::Lanes<Scalar>::clear_sign(x);
+    vector_lanes::Lanes<Scalar, kBytes>::clear_sign(x);
     return x;
   }
   static bool all(I m) {
@@ -87,18 +87,24 @@ struct SeedLanes {
   }
 };
 
+template <typename Scalar>
+struct Seeds {
+  template <int kBytes>
+  static void run(const Rows<Scalar>* a, const Rows<Scalar>* b, int steps, int count, Scalar* u,
+                  Scalar* v, Scalar* f, Scalar* size, Scalar* g) {
+    SeedLanes<Scalar, kBytes>::run(*a, *b, steps, count, u, v, f, size, g);
+  }
+};
+
 }  // namespace
 
-#define SPECPOLY_CLONES __attribute__((flatten, target_clones("avx512f", "avx2", "default")))
-
-SPECPOLY_CLONES void polish_seeds(const Rows<double>& a, const Rows<double>& b, int steps,
-                                  int count, double* u, double* v, double* f, double* size,
-                                  double* g) {
-  SeedLanes<double>::run(a, b, steps, count, u, v, f, size, g);
+void polish_seeds(const Rows<double>& a, const Rows<double>& b, int steps, int count, double* u,
+                  double* v, double* f, double* size, double* g, int vector_bytes) {
+  vector_lanes::dispatch<Seeds<double>>(vector_bytes, &a, &b, steps, count, u, v, f, size, g);
 }
-SPECPOLY_CLONES void polish_seeds(const Rows<float>& a, const Rows<float>& b, int steps, int count,
-                                  float* u, float* v, float* f, float* size, float* g) {
-  SeedLanes<float>::run(a, b, steps, count, u, v, f, size, g);
+void polish_seeds(const Rows<float>& a, const Rows<float>& b, int steps, int count, float* u,
+                  float* v, float* f, float* size, float* g, int vector_bytes) {
+  vector_lanes::dispatch<Seeds<float>>(vector_bytes, &a, &b, steps, count, u, v, f, size, g);
 }
 
 }  // namespace specpoly

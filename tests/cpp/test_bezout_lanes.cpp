@@ -7,7 +7,10 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "specpoly/bezout_lanes.hpp"
@@ -82,6 +85,58 @@ TEST(BezoutLanes, MatchesLongDoubleLuForEverySizeAndLane) {
     }
   }
   EXPECT_GT(checked_signs, 100);  // the conditioning filter must leave most cases in
+}
+
+// The scan's answers may not depend on the CPU: every lane width it can run gives every lane the
+// same sign and log2, bit for bit, whether the lanes' pivots agree (rows swapped by pointer) or
+// not (rows swapped by selects).
+template <typename Scalar>
+void expect_same_bits_at_every_width() {
+  std::mt19937 g(11);
+  int compared = 0;
+  for (int n : {2, 5, 15, 22}) {
+    const auto a = random_rows<Scalar>(g, n / 2, 6), b = random_rows<Scalar>(g, n, 9);
+    std::vector<Scalar> vs;
+    for (int i = 0; i < 37; ++i) vs.push_back(Scalar(-0.5 + 2.0 * i / 36.0));
+    std::vector<specpoly::SignedLog<Scalar>> widest(vs.size());
+    specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), widest.data());
+    for (const int bytes : {16, 32, 64}) {
+      if (bytes > specpoly::native_vector_bytes()) continue;
+      std::vector<specpoly::SignedLog<Scalar>> out(vs.size());
+      specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data(), bytes);
+      for (size_t i = 0; i < vs.size(); ++i) {
+        EXPECT_EQ(out[i].sign, widest[i].sign) << bytes << " bytes, n " << n << " v " << vs[i];
+        EXPECT_EQ(std::memcmp(&out[i].log2, &widest[i].log2, sizeof(Scalar)), 0)
+            << bytes << " bytes, n " << n << " v " << vs[i] << ": " << out[i].log2 << " vs "
+            << widest[i].log2;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 4 * 37);
+}
+
+TEST(BezoutLanes, EveryLaneWidthGivesTheSameBitsInDouble) {
+  expect_same_bits_at_every_width<double>();
+}
+
+TEST(BezoutLanes, EveryLaneWidthGivesTheSameBitsInFloat) {
+  expect_same_bits_at_every_width<float>();
+}
+
+TEST(BezoutLanes, UnsupportedLaneWidthIsRefusedByName) {
+  std::mt19937 g(5);
+  const auto a = random_rows<double>(g, 2, 3), b = random_rows<double>(g, 4, 3);
+  const double v = 0.5;
+  specpoly::SignedLog<double> out;
+  for (const int bytes : {8, 24, 128, 2 * specpoly::native_vector_bytes()}) {
+    try {
+      specpoly::bezout_determinants(a, b, 4, &v, 1, &out, bytes);
+      ADD_FAILURE() << bytes << " bytes accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("vector_bytes"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(BezoutLanes, FloatAgreesWithDoubleWhereWellConditioned) {

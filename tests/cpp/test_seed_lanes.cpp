@@ -1,7 +1,7 @@
 // The seed polish in SIMD lanes against the scalar newton_polish, seed by seed: the bisection
 // solver's answers are only unchanged by it if every lane rounds exactly as the scalar polish
 // does, whatever its neighbours do and wherever it stops (converged, no longer converging, a
-// step too long, a singular Jacobian, or out of steps).
+// step too long, a singular Jacobian, or out of steps), at every lane width this CPU runs.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "specpoly/bezout_lanes.hpp"
 #include "specpoly/bivariate.hpp"
 #include "specpoly/seed_lanes.hpp"
 
@@ -54,31 +55,35 @@ void expect_same_bits_as_one_by_one() {
         std::vector<Scalar> u(n), v(n);
         for (int k = 0; k < count; ++k)
           u[size_t(k)] = Scalar(unit(g)), v[size_t(k)] = Scalar(unit(g));
-        std::vector<Scalar> lu = u, lv = v, lf(2 * size_t(count)), ls(2 * size_t(count)),
-                            lg(4 * size_t(count));
-        specpoly::polish_seeds(a, b, steps, count, lu.data(), lv.data(), lf.data(), ls.data(),
-                               lg.data());
-        for (int k = 0; k < count; ++k) {
-          Scalar su = u[size_t(k)], sv = v[size_t(k)], f[2], size[2], grad[4];
-          specpoly::newton_polish(a, b, steps, su, sv, f, size, grad);
-          const std::string where = "degrees " + std::to_string(da) + "/" + std::to_string(db) +
-                                    ", steps " + std::to_string(steps) + ", seed " +
-                                    std::to_string(k) + " of " + std::to_string(count);
-          EXPECT_TRUE(same_bits(su, lu[size_t(k)]))
-              << where << ": u " << su << " vs " << lu[size_t(k)];
-          EXPECT_TRUE(same_bits(sv, lv[size_t(k)]))
-              << where << ": v " << sv << " vs " << lv[size_t(k)];
-          for (int i = 0; i < 2; ++i) {
-            EXPECT_TRUE(same_bits(f[i], lf[2 * size_t(k) + i])) << where << ": f" << i;
-            EXPECT_TRUE(same_bits(size[i], ls[2 * size_t(k) + i])) << where << ": size" << i;
+        for (const int bytes : {16, 32, 64}) {
+          if (bytes > specpoly::native_vector_bytes()) continue;
+          std::vector<Scalar> lu = u, lv = v, lf(2 * size_t(count)), ls(2 * size_t(count)),
+                              lg(4 * size_t(count));
+          specpoly::polish_seeds(a, b, steps, count, lu.data(), lv.data(), lf.data(), ls.data(),
+                                 lg.data(), bytes);
+          for (int k = 0; k < count; ++k) {
+            Scalar su = u[size_t(k)], sv = v[size_t(k)], f[2], size[2], grad[4];
+            specpoly::newton_polish(a, b, steps, su, sv, f, size, grad);
+            const std::string where = std::to_string(bytes) + "-byte lanes, degrees " +
+                                      std::to_string(da) + "/" + std::to_string(db) + ", steps " +
+                                      std::to_string(steps) + ", seed " + std::to_string(k) +
+                                      " of " + std::to_string(count);
+            EXPECT_TRUE(same_bits(su, lu[size_t(k)]))
+                << where << ": u " << su << " vs " << lu[size_t(k)];
+            EXPECT_TRUE(same_bits(sv, lv[size_t(k)]))
+                << where << ": v " << sv << " vs " << lv[size_t(k)];
+            for (int i = 0; i < 2; ++i) {
+              EXPECT_TRUE(same_bits(f[i], lf[2 * size_t(k) + i])) << where << ": f" << i;
+              EXPECT_TRUE(same_bits(size[i], ls[2 * size_t(k) + i])) << where << ": size" << i;
+            }
+            for (int i = 0; i < 4; ++i)
+              EXPECT_TRUE(same_bits(grad[i], lg[4 * size_t(k) + i])) << where << ": gradient " << i;
+            const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+            const bool done =
+                std::abs(f[0]) <= rounding * size[0] && std::abs(f[1]) <= rounding * size[1];
+            (done ? converged : unconverged) += steps == 12 && bytes == 16;
+            ++compared;
           }
-          for (int i = 0; i < 4; ++i)
-            EXPECT_TRUE(same_bits(grad[i], lg[4 * size_t(k) + i])) << where << ": gradient " << i;
-          const Scalar rounding = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-          const bool done =
-              std::abs(f[0]) <= rounding * size[0] && std::abs(f[1]) <= rounding * size[1];
-          (done ? converged : unconverged) += steps == 12;
-          ++compared;
         }
       }
   // The comparisons cover seeds that reach a common root and seeds that stop short of one.

@@ -27,11 +27,16 @@ constexpr int bezout_lane_count() {
   return int(64 / sizeof(Scalar));
 }
 
+// The widest lane register this CPU runs (bytes: 64 with AVX-512, 32 with AVX2, else 16).
+int native_vector_bytes();
+
 // out[k] = sign and log2 |det R(v[k])| for k < count; n is the Bézout size (<= kMaxOrder).
+// vector_bytes: the lanes' register width, 16, 32 or 64 up to what the CPU has (0: the widest);
+// every width gives the same bits, the others are there to test that.
 void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n, const double* v,
-                         int count, SignedLog<double>* out);
+                         int count, SignedLog<double>* out, int vector_bytes = 0);
 void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n, const float* v,
-                         int count, SignedLog<float>* out);
+                         int count, SignedLog<float>* out, int vector_bytes = 0);
 
 // The matrices R(v[k]) themselves, row-major, n * n values each: the same assembly as above (the
 // baseline instruction set), for verification against an exact Bézout matrix.
