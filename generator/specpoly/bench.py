@@ -19,7 +19,8 @@ from .scoring import score_answers
 from .verify import sample_inputs
 
 # FMA units per core assumed for the peak: two on Intel server cores since Skylake-SP (Gold and
-# Platinum; some Silver and Bronze parts have one, which would double every percent_of_peak).
+# Platinum; some Silver and Bronze parts have one, which would double every percent_of_peak) and
+# on AMD EPYC cores since Zen 2 (two 256-bit FMA pipes).
 FMA_UNITS = 2
 
 
@@ -465,7 +466,70 @@ def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
     return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
 
-def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
+def _stage_share(compare: dict[str, list[dict[str, Any]]], chain: str, precision: str) -> str:
+    """The batched one-thread stage shares of a chain, as "kernels a%, roots b%, ..." or "-"."""
+    for r in compare.get(chain, []):
+        if r["path"] == "batched" and r["threads"] == 1 and r["precision"] == precision:
+            phases = r["phases"]
+            total = sum(phases.values())
+            if total <= 0:
+                break
+            kernels = sum(phases.get(k, 0.0) for k in ("coefficients", "bezout", "determinant"))
+            parts = [("kernels", kernels)]
+            parts += [(k, phases[k]) for k in ("roots", "validation", "pack") if k in phases]
+            return ", ".join(f"{name} {100 * us / total:.0f}%" for name, us in parts)
+    return "-"
+
+
+def profile_prose(
+    compare: dict[str, list[dict[str, Any]]], results: list[dict[str, Any]]
+) -> list[str]:
+    """Where the time goes, as a paragraph whose figures come from this run's rows."""
+    text = (
+        "The stage clocks read the clock once per chunk of 32 tuples per stage (a few ns per "
+        "tuple). Every stage of an R or T tuple runs in SIMD lanes, so the time is spread thin "
+        f"(double, one thread: R {_stage_share(compare, 'R', 'double')}; T "
+        f"{_stage_share(compare, 'T', 'double')}; `kernels` are the generated coefficient, "
+        "Bézout and determinant kernels). The kernels run near the throughput of the "
+        "instructions they compile to (multiplies and adds; fused multiply-adds were tried and "
+        "did not help: T's determinant is bound by its register spills, which the generator's "
+        "depth-first statement order cut by a seventh). The root stage is Bernstein subdivision "
+        "and lockstep Newton; validation is the quadratic u-roots, the Newton polish and the "
+        "double-precision physics check of about 1.3 seeds per R tuple, and the per-tuple path "
+        "lists, spread over bookkeeping that no one change moved. The root stage hands lanes it "
+        "cannot settle (a close pair, a root at a piece end, a coefficient within rounding of "
+        "zero or within find_roots' tangency band) to the scalar find_roots (`scalar roots %`). "
+        "In double those are mostly close root pairs, which finer pieces separate (double "
+        "splits to 128 pieces). Determinants are isolated in double in either precision, but "
+        "float keeps its own, wider tangency band (a double-width one lost planted float T "
+        "paths), so more float T tuples, whose degree-12 determinants sit close to float's "
+        "rounding noise over much of [0, 1], go to find_roots whatever the depth (float stops "
+        "at 32 pieces; 128 made float T 27% slower). Float gains little elsewhere either: its "
+        "pack, root isolation and physics check run in double, and its polish takes 4 Newton "
+        "steps instead of 2; only the kernels get float's wider lanes. Multi-vertex chains run "
+        "the bisection solver per tuple, spread over the threads, after their coefficient "
+        "kernels in lanes (a lane per tuple, or per system of one tuple for chains that start "
+        "with T)."
+    )
+    rr = [r for r in results if r["chain"] == "RR" and r["precision"] == "double"]
+    if rr and rr[0].get("det_evaluations"):
+        evals = rr[0]["det_evaluations"]
+        per_eval = rr[0]["phases"].get("roots", 0.0) / evals
+        text += (
+            " The bisection solver's determinant scan (LU factorisations of R(v) in SIMD lanes, "
+            f"{evals:.0f} per RR tuple here, at most {per_eval:.2f} µs each: the root phase over "
+            "the evaluations) is what RR would have to shed to approach its target; dividing b "
+            "by a first (det R(v) is, up to constant factors, the determinant of the 8x8 Bézout "
+            "matrix of a and b mod a) was tried and measured: on RR's systems the smaller "
+            "determinant's sign disagreed with the full one's at 12% of the sample points, away "
+            "from roots, and v-roots per tuple went from 5.4 to 12.3."
+        )
+    return [text]
+
+
+def compare_markdown(
+    compare: dict[str, list[dict[str, Any]]], results: list[dict[str, Any]] | None = None
+) -> list[str]:
     """The per-chain tables of scalar against batched, and the profiling notes, as lines."""
     rt = runtime.load()
     ghz = clock_ghz()
@@ -492,8 +556,9 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
         "thread-µs per tuple (batched only). `speed-up` is against the "
         "scalar solver on one thread in the same precision. `% of peak` is the generated "
         "kernels' flops per tuple (the `flops` column above) at the row's rate, against the "
-        f"peak of its threads' cores: cores x {FMA_UNITS} FMA units (assumed: two on this "
-        f"Xeon class) x SIMD lanes x 2 x {ghz:.2f} GHz (`cpu MHz` of /proc/cpuinfo), i.e. "
+        f"peak of its threads' cores: cores x {FMA_UNITS} FMA units (assumed: two, as on Intel "
+        f"Xeon Gold and Platinum and AMD EPYC Zen 2 and later) x SIMD lanes x 2 x {ghz:.2f} "
+        "GHz (`cpu MHz` of /proc/cpuinfo), i.e. "
         f"{peak_flops('double', 1) / 1e9:.1f} GFLOP/s per core in double and "
         f"{peak_flops('float', 1) / 1e9:.1f} in float. At 100% a tuple would cost only its "
         "kernels' arithmetic; the rest is root isolation, polish, validation and packing, "
@@ -587,44 +652,7 @@ def compare_markdown(compare: dict[str, list[dict[str, Any]]]) -> list[str]:
                 f"* {chain} {r['precision']}, batched, one thread: {r['us_per_tuple']:.3f} µs "
                 f"per tuple; stage clocks: {shares}."
             )
-    lines += [
-        "",
-        "The stage clocks read the clock once per chunk of 32 tuples per stage (a few ns per "
-        "tuple). Every stage of an R or T tuple now runs in SIMD lanes, so the time is spread "
-        "thin: the generated kernels (coefficients, Bézout, determinant) are a tenth of an R "
-        "tuple and a third of a T tuple, and run near the throughput of the instructions they "
-        "compile to (multiplies and adds; fused multiply-adds were tried and did not help: T's "
-        "determinant is bound by its register spills, which the generator's depth-first "
-        "statement order cut by a seventh); "
-        "the root stage's Bernstein subdivision and lockstep Newton about a quarter; validation "
-        "(quadratic u-roots, 2-step polish, physics check in double lanes: about 1.6 v-roots, "
-        "1.3 seeds and 1.2 converged candidates per R tuple, and the per-tuple path lists) about "
-        "40%, "
-        "spread over bookkeeping that no one change moved (checking candidates without "
-        "gathering their tuples' geometry ran no faster); packing a tenth. "
-        "The root stage hands lanes it cannot settle (a close pair, a root at a piece end, a "
-        "coefficient within rounding of zero or within find_roots' tangency band) to the scalar "
-        "find_roots (`scalar roots %`). In double those are mostly close root pairs, which "
-        "finer pieces separate: double splits to 128 pieces (0.9% of R and T tuples left, "
-        "against 3.1% at 32). Determinants are isolated in double in either precision, but "
-        "float keeps its own, wider tangency band (a double-width one lost planted float T "
-        "paths), so an eighth of float T tuples, whose degree-12 determinants sit close to "
-        "float's rounding noise over much of [0, 1], still go to find_roots whatever the depth "
-        "(float stops at 32 pieces; 128 made float T 27% slower): that is why float T is slower "
-        "than double. Float gains little elsewhere either: its pack, root isolation and "
-        "physics check run in double, its kernels are a small share, and its polish takes 4 "
-        "Newton steps "
-        "instead of 2. Multi-vertex chains run the bisection solver per tuple, spread over the "
-        "threads, after their coefficient kernels in lanes (a lane per tuple, or per system of "
-        "one tuple for chains that start with T: TR's kernels went from 300 to about 95 µs per "
-        "tuple, TT's from 1090 to about 370). Its determinant scan (about 85% of its root phase, "
-        "LU factorisations of R(v) for 8 pieces at a time in SIMD lanes, about 100 per RR tuple, "
-        "72% of them the initial scan, at about 0.18 µs each) is what RR would have to shed to "
-        "approach its target; dividing b by a first (det R(v) is, up to constant factors, the "
-        "determinant of the 8x8 Bézout matrix of a and b mod a) was tried and measured: on RR's "
-        "systems the smaller determinant's sign disagreed with the full one's at 12% of the "
-        "sample points, away from roots, and v-roots per tuple went from 5.4 to 12.3.",
-    ]
+    lines += ["", *profile_prose(compare, results or [])]
     return lines
 
 
@@ -670,5 +698,5 @@ def markdown_report(
             *markdown_table(s_header, s_rows),
         ]
     if compare:
-        lines += compare_markdown(compare)
+        lines += compare_markdown(compare, results)
     return "\n".join(lines) + "\n"
