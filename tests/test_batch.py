@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from conftest import run_cli
-from specpoly import runtime
+from specpoly import bench, runtime
+from specpoly.chain import Chain
 from specpoly.forward import as_batch, plant_chain, plant_many
 from specpoly.scoring import score_answers
 
@@ -133,6 +134,30 @@ def test_bench_batch_json_contract():
     assert 0 < report["percent_of_peak"] < 100
     assert report["threads"] == 2 and report["batch"] == 64
     assert report["recall"] == 1.0
+
+
+def test_side_by_side_comparison_and_its_report():
+    """`--batched`: every row of a chain, interleaved, and the report's figures from those rows."""
+    rows = bench.compare_paths(Chain.parse("R"), repeats=2, tuples=120)
+    configs = {(r["path"], r["precision"], r["threads"]) for r in rows}
+    assert configs == {
+        (path, precision, threads)
+        for path in ("scalar", "batched")
+        for precision in ("double", "float")
+        for threads in (1, 2)
+    }
+    for r in rows:
+        assert r["repeats"] == 2 and r["us_per_tuple"] > 0, r
+        assert r["invalid_paths"] == 0, r
+        assert r["recall"] >= (1.0 if r["precision"] == "double" else 0.98), r
+    batched = next(r for r in rows if r["path"] == "batched" and r["threads"] == 1)
+    assert {"pack", "roots", "validation"} <= set(batched["phases"])
+    text = "\n".join(bench.compare_markdown({"R": rows}))
+    # The profiling paragraph quotes the shares of this run's batched double row.
+    phases = batched["phases"]
+    total = sum(phases.values())
+    assert f"roots {100 * phases['roots'] / total:.0f}%" in text
+    assert "float over double (one thread; target ≥ 1.7x): R scalar" in text
 
 
 def test_bad_lanes_and_threads_are_one_line_errors():

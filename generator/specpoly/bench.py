@@ -257,17 +257,22 @@ PEAK_TARGETS = {"R": 0.2, "T": 0.4, "RR": 10.0}
 COMPARE_THREADS = (1, 2)
 
 
-def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[str, Any]]:
+def compare_paths(
+    chain: Chain, repeats: int = 7, seed: int = 3, tuples: int | None = None
+) -> list[dict[str, Any]]:
     """The scalar solver and the batch API, double and float, on 1 and 2 threads, in one run.
 
     Every row times the same planted tuples with bench_batch (wall time over all threads per
-    tuple); `scalar` is the scalar solver tuple by tuple (lanes none), `batched` the SIMD lanes
-    that lanes=auto picks: every stage for one-vertex chains; the coefficient kernels of a lane
+    tuple), the rows interleaved repeat by repeat, each row's median taken; `scalar` is the
+    scalar solver tuple by tuple (lanes none), `batched` the SIMD lanes that lanes=auto picks:
+    every stage for one-vertex chains; the coefficient kernels of a lane
     group's tuples for multi-vertex chains that start with R (those that start with T put their
-    own systems in lanes either way, so their two paths are one).
+    own systems in lanes either way, so their two paths are one). tuples: planted tuples (None:
+    the benchmark's count for the chain).
     """
     rt = runtime.load()
-    tuples = MULTI_TUPLES.get(str(chain), MULTI_DEFAULT_TUPLES) if len(chain) > 1 else 4000
+    if tuples is None:
+        tuples = MULTI_TUPLES.get(str(chain), MULTI_DEFAULT_TUPLES) if len(chain) > 1 else 4000
     if len(chain) > 1:
         repeats = min(repeats, 3)
     cases = _planted(chain, tuples, seed)
@@ -276,41 +281,64 @@ def compare_paths(chain: Chain, repeats: int = 7, seed: int = 3) -> list[dict[st
     across = len(chain) > 1 and str(chain)[0] != "T"
     if rt.has_expand(str(chain)) or across:
         paths.append(("batched", "auto"))
-    rows = []
-    for precision in ("double", "float"):
-        base = None
-        for path, lanes in paths:
-            for threads in COMPARE_THREADS:
-                options = {"threads": threads, "lanes": lanes}
+    configs = [
+        (precision, path, lanes, threads)
+        for precision in ("double", "float")
+        for path, lanes in paths
+        for threads in COMPARE_THREADS
+    ]
+    # Round-robin over the rows, one timed repeat of each per round, so that every row sees the
+    # same mix of the host's fast and slow spells: this machine shares its cores, and timing each
+    # row's repeats back to back made ratios between rows (float over double, two threads over
+    # one) swing with the host's load rather than with the code.
+    timings: dict[tuple[str, str, str, int], list[dict[str, Any]]] = {c: [] for c in configs}
+    for _ in range(repeats):
+        for precision, path, lanes, threads in configs:
+            timings[(precision, path, lanes, threads)].append(
                 rt.bench_batch(
-                    str(chain), *as_batch(cases[:200]), precision=precision, repeats=1, **options
+                    str(chain),
+                    *arrays,
+                    precision=precision,
+                    repeats=1,
+                    threads=threads,
+                    lanes=lanes,
                 )
-                timed = rt.bench_batch(
-                    str(chain), *arrays, precision=precision, repeats=repeats, **options
-                )
-                answers = rt.solve_batch(str(chain), *arrays, precision=precision, **options)
-                recall, invalid = score(cases, answers, precision)
-                us = timed["us_per_tuple"]
-                base = base or us
-                rows.append(
-                    {
-                        "chain": str(chain),
-                        "path": path,
-                        "lanes": rt.batch_arch(lanes),
-                        "precision": precision,
-                        "threads": threads,
-                        "tuples": len(cases),
-                        "us_per_tuple": us,
-                        **throughput(chain, us, precision, threads),
-                        "speedup": base / us,
-                        "recall": recall,
-                        "invalid_paths": invalid,
-                        "phases": timed["phases"],
-                        "scalar_fallbacks": timed["scalar_fallbacks"]
-                        if path == "batched" and len(chain) == 1
-                        else None,
-                    }
-                )
+            )
+    rows = []
+    base: dict[str, float] = {}
+    for config in configs:
+        precision, path, lanes, threads = config
+        timed = timings[config]
+        us = float(np.median([t["us_per_tuple"] for t in timed]))
+        phases = {
+            name: float(np.median([t["phases"].get(name, 0.0) for t in timed]))
+            for name in timed[0]["phases"]
+        }
+        answers = rt.solve_batch(
+            str(chain), *arrays, precision=precision, threads=threads, lanes=lanes
+        )
+        recall, invalid = score(cases, answers, precision)
+        base.setdefault(precision, us)
+        rows.append(
+            {
+                "chain": str(chain),
+                "path": path,
+                "lanes": rt.batch_arch(lanes),
+                "precision": precision,
+                "threads": threads,
+                "tuples": len(cases),
+                "us_per_tuple": us,
+                **throughput(chain, us, precision, threads),
+                "speedup": base[precision] / us,
+                "recall": recall,
+                "invalid_paths": invalid,
+                "phases": phases,
+                "repeats": repeats,
+                "scalar_fallbacks": timed[-1]["scalar_fallbacks"]
+                if path == "batched" and len(chain) == 1
+                else None,
+            }
+        )
     return rows
 
 
@@ -540,7 +568,9 @@ def compare_markdown(
         "",
         f"Each chain's rows were measured side by side in one run on the same planted tuples, "
         f"with the batch API's clock (wall time of whole `solve_batch_paths` calls over all "
-        f"threads, flat answers, median of the repeats). `scalar` is the scalar solver tuple by "
+        f"threads, flat answers, median of the repeats; the rows take turns, one repeat each per "
+        f"round, so that all of a chain's rows share the host's fast and slow spells). `scalar` "
+        f"is the scalar solver tuple by "
         f"tuple; `batched` runs every stage in SIMD lanes ({rt.batch_arch()} here: "
         f"{lanes_d} doubles or {lanes_f} floats per lane group, chosen at run time): the "
         "geometry normalisation (`pack`, in double lanes), the generated kernels with SIMD "
