@@ -709,9 +709,11 @@ def markdown_report(
         "generated kernels' operation count per tuple.",
         "",
         "Targets (double, one core, recall ≥ 99.9%, no invalid path): R ≤ 1 µs, T ≤ 2 µs, "
-        "RR ≤ 50 µs, RT ≤ 300 µs, TR ≤ 2 ms, TT ≤ 5 ms. For scale, the authors' code on this "
-        "machine: hand-vectorised AVX R 0.7–0.9 µs, T 1.7 µs; RR bisection (100 pieces, 10 "
-        "halvings) 0.6–1.0 ms at 98.4% recall with 18% of returned paths invalid; TT 15–146 ms.",
+        "RR ≤ 50 µs, RT ≤ 300 µs, TR ≤ 2 ms, TT ≤ 5 ms. For scale, the authors' code as measured "
+        "on the 2-core AVX-512 Intel Xeon that ran these benchmarks until 2026-12-18 (not "
+        "rerun since): hand-vectorised AVX R 0.7–0.9 µs, T 1.7 µs; RR bisection (100 pieces, "
+        "10 halvings) 0.6–1.0 ms at 98.4% recall with 18% of returned paths invalid; TT "
+        "15–146 ms.",
         "",
         *markdown_table(header, rows),
     ]
