@@ -36,9 +36,9 @@ struct Lanes {
 };
 
 // The register width in bytes of the widest instruction set this CPU has among those the kernels
-// are compiled for. Each width is its own code: a 64-byte vector on AVX2 is not two 32-byte
-// halves, GCC moves much of it through the stack a lane at a time (RR 322 -> 66 us per tuple on
-// an AVX2-only AMD EPYC, the same bits).
+// are compiled for. Each width is its own code: GCC does not compile a 64-byte vector on AVX2 as
+// two 32-byte halves but moves much of it through the stack a lane at a time (RR 315 -> 58-62 us
+// per tuple on an AVX2-only AMD EPYC with 32-byte vectors, the same bits).
 inline int native_bytes() {
   static const int bytes = __builtin_cpu_supports("avx512f") ? 64
                            : __builtin_cpu_supports("avx2")  ? 32
