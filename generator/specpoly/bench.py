@@ -293,8 +293,9 @@ def compare_paths(
     # one) swing with the host's load rather than with the code.
     timings: dict[tuple[str, str, str, int], list[dict[str, Any]]] = {c: [] for c in configs}
     for _ in range(repeats):
-        for precision, path, lanes, threads in configs:
-            timings[(precision, path, lanes, threads)].append(
+        for config in configs:
+            precision, _, lanes, threads = config
+            timings[config].append(
                 rt.bench_batch(
                     str(chain),
                     *arrays,
@@ -494,6 +495,11 @@ def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
     return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
 
+def _shares(parts: list[tuple[str, float]], total: float) -> str:
+    """Named phase times as "name a%, name b%, ..." of total."""
+    return ", ".join(f"{name} {100 * us / total:.0f}%" for name, us in parts)
+
+
 def _stage_share(compare: dict[str, list[dict[str, Any]]], chain: str, precision: str) -> str:
     """The batched one-thread stage shares of a chain, as "kernels a%, roots b%, ..." or "-"."""
     for r in compare.get(chain, []):
@@ -505,7 +511,7 @@ def _stage_share(compare: dict[str, list[dict[str, Any]]], chain: str, precision
             kernels = sum(phases.get(k, 0.0) for k in ("coefficients", "bezout", "determinant"))
             parts = [("kernels", kernels)]
             parts += [(k, phases[k]) for k in ("roots", "validation", "pack") if k in phases]
-            return ", ".join(f"{name} {100 * us / total:.0f}%" for name, us in parts)
+            return _shares(parts, total)
     return "-"
 
 
@@ -675,9 +681,7 @@ def compare_markdown(
             total = sum(r["phases"].values())
             if total <= 0:
                 continue
-            shares = ", ".join(
-                f"{name} {100 * us / total:.0f}%" for name, us in r["phases"].items()
-            )
+            shares = _shares(list(r["phases"].items()), total)
             lines.append(
                 f"* {chain} {r['precision']}, batched, one thread: {r['us_per_tuple']:.3f} µs "
                 f"per tuple; stage clocks: {shares}."

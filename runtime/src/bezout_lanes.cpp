@@ -21,7 +21,7 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
   using V = typename L::V;
   using I = typename L::I;
   using Int = std::remove_reference_t<decltype(I{}[0])>;
-  constexpr int kWidth = int(sizeof(V) / sizeof(Scalar));
+  constexpr int kWidth = L::kWidth;
   // Byte storage aligned by hand: the vector types' alignment (up to 64 bytes) is more than the
   // default allocator promises for every standard library.
   thread_local std::vector<unsigned char> storage;

@@ -13,7 +13,7 @@ template <typename Scalar, int kBytes>
 struct SeedLanes {
   using V = typename vector_lanes::Lanes<Scalar, kBytes>::V;
   using I = typename vector_lanes::Lanes<Scalar, kBytes>::I;
-  static constexpr int kWidth = int(sizeof(V) / sizeof(Scalar));
+  static constexpr int kWidth = vector_lanes::Lanes<Scalar, kBytes>::kWidth;
 
   static V splat(Scalar x) { return V{} + x; }
   // std::abs lane by lane: the sign bit cleared (x < 0 ? -x : x would keep -0).
