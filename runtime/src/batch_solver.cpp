@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -264,6 +265,17 @@ size_t task_grain(size_t n, int grain, int threads) {
   return std::max<size_t>(1, std::min(size_t(std::max(1, grain)), (n + c - 1) / c));
 }
 
+// The arena of `threads` threads for this calling thread's batches, kept from call to call: one
+// built per call had the workers join a fresh arena every call (two threads: R 0.3177 -> 0.2971
+// and T 0.5251 -> 0.5066 us per tuple, best of 8 interleaved rounds). One per calling thread, so
+// that concurrent callers keep arenas of their own, as before.
+tbb::task_arena& arena_for(int threads) {
+  thread_local std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
+  auto& arena = arenas[threads];
+  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
+  return *arena;
+}
+
 // Runs body(task, begin, end) for the tasks of `grain` tuples that tile [0, n), on `threads`
 // threads (0: all cores).
 template <typename Body>
@@ -274,8 +286,7 @@ void parallel_tasks(size_t n, size_t grain, int threads, const Body& body) {
     for (size_t t = 0; t < tasks; ++t) run(t);
     return;
   }
-  tbb::task_arena arena(concurrency(threads));
-  arena.execute([&] {
+  arena_for(concurrency(threads)).execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, tasks, 1),
         [&](const tbb::blocked_range<size_t>& r) {
