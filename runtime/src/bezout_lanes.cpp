@@ -14,9 +14,19 @@ namespace {
 
 using vector_lanes::Lanes;
 
-template <typename Scalar, int kBytes>
+// How a call eliminates: with kPredicted, by threshold pivoting in the preferred `order` (of
+// parity order_sign); otherwise by partial pivoting. `recorded`, if set, receives the order in
+// which value `record` was eliminated.
+struct Plan {
+  const int* order = nullptr;
+  int order_sign = 1;
+  int record = -1;
+  int* recorded = nullptr;
+};
+
+template <typename Scalar, int kBytes, bool kPredicted>
 void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* vs, int count,
-                  SignedLog<Scalar>* out, Scalar* matrices) {
+                  SignedLog<Scalar>* out, Scalar* matrices, const Plan& plan) {
   using L = Lanes<Scalar, kBytes>;
   using V = typename L::V;
   using I = typename L::I;
@@ -81,13 +91,65 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
     // pointers: when every lane picks the same pivot row (neighbouring v mostly do), the
     // exchange is a pointer swap; otherwise rows are exchanged per lane by selects.
     V* row[kMaxOrder];
-    for (int i = 0; i < n; ++i) row[i] = m + size_t(i) * n;
-    I sign = I{} + 1, dead = I{}, exponent = I{};
+    for (int i = 0; i < n; ++i) row[i] = m + size_t(kPredicted ? plan.order[i] : i) * n;
+    I sign = I{} + Int(kPredicted ? plan.order_sign : 1), dead = I{}, exponent = I{};
+    // The lane whose exchanges are recorded in this pass, if any.
+    const int record_lane = plan.recorded && plan.record >= start && plan.record < start + kWidth
+                                ? plan.record - start
+                                : -1;
+    if (record_lane >= 0)
+      for (int i = 0; i < n; ++i) plan.recorded[i] = kPredicted ? plan.order[i] : i;
     V mantissa = V{} + Scalar(1);
+    // Renormalises the running product to [1, 2) every pivot: its exponent moves to an integer.
+    auto normalise = [&] {
+      I bits;
+      std::memcpy(&bits, &mantissa, sizeof bits);
+      exponent += ((bits >> L::kBits) & L::kExponentMask) - L::kBias;
+      bits = (bits & ~(I{} + (L::kExponentMask << L::kBits))) | (I{} + (Int(L::kBias) << L::kBits));
+      std::memcpy(&mantissa, &bits, sizeof bits);
+    };
     // Pivot search on column k among rows k.., the exchange of columns `from`.. of the rows, and
     // the pivot's factor in the determinant; sets `inverse` to 1 / pivot (a pivot of 1 in a lane
     // already singular). Not a returned vector: a lambda's vector return trips GCC's ABI warning.
     auto pivot_on = [&](int k, int from, V& inverse) {
+      // With a preferred order, row k stays the pivot row in every lane where its entry is at
+      // least kPivotThreshold of the largest below it; only a step where some lane's is not
+      // searches, and only those lanes take the row the search finds.
+      I weak = I{};
+      if constexpr (kPredicted) {
+        V size = row[k][k];
+        L::clear_sign(size);
+        // The largest entry below row k's, in two running maxima (one chain would wait on every
+        // compare). A zero or NaN pivot fails the test, and the search deals with it.
+        V m0 = V{}, m1 = V{};
+        int i = k + 1;
+        for (; i + 1 < n; i += 2) {
+          V x = row[i][k], y = row[i + 1][k];
+          L::clear_sign(x);
+          L::clear_sign(y);
+          m0 = x > m0 ? x : m0;
+          m1 = y > m1 ? y : m1;
+        }
+        if (i < n) {
+          V x = row[i][k];
+          L::clear_sign(x);
+          m0 = x > m0 ? x : m0;
+        }
+        m0 = m1 > m0 ? m1 : m0;
+        weak = !(size > Scalar(0) && size >= Scalar(kPivotThreshold) * m0);
+        alignas(64) Int weak_lanes[kWidth];
+        std::memcpy(weak_lanes, &weak, sizeof weak);
+        Int any = 0;
+        for (int l = 0; l < kWidth; ++l) any |= weak_lanes[l];
+        if (any == 0) {
+          const V pivot = row[k][k];
+          sign = pivot < 0 ? -sign : sign;
+          mantissa *= size;
+          normalise();
+          inverse = Scalar(1) / pivot;
+          return;
+        }
+      }
       // Four running maxima over consecutive blocks of the rows: one over all of them made each
       // row's compare wait for the last, and was a third of the elimination. Each block keeps
       // its first largest entry, and a later block replaces an earlier one only when strictly
@@ -118,13 +180,14 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       merge(b2, a2, b3, a3);
       merge(b1, a1, b2, a2);
       merge(b0, a0, b1, a1);
-      const I p = a0;
+      const I p = kPredicted ? (weak ? a0 : I{} + Int(k)) : a0;
       dead |= b0 == 0;
       sign = p != Int(k) ? -sign : sign;
       // The lanes' pivot rows as integers, stored once: reading lanes of the vector in the loops
       // below extracted each one again (a sixth of the elimination).
       alignas(64) Int pivot_row[kWidth];
       std::memcpy(pivot_row, &p, sizeof p);
+      if (record_lane >= 0) std::swap(plan.recorded[k], plan.recorded[pivot_row[record_lane]]);
       bool uniform = true;
       for (int l = 1; l < kWidth; ++l) uniform &= pivot_row[l] == pivot_row[0];
       if (uniform) {
@@ -153,12 +216,7 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       const V pivot = dead ? V{} + Scalar(1) : row[k][k];
       sign = pivot < 0 ? -sign : sign;
       mantissa *= pivot < 0 ? -pivot : pivot;
-      // Renormalise the running product to [1, 2) every pivot: its exponent moves to an integer.
-      I bits;
-      std::memcpy(&bits, &mantissa, sizeof bits);
-      exponent += ((bits >> L::kBits) & L::kExponentMask) - L::kBias;
-      bits = (bits & ~(I{} + (L::kExponentMask << L::kBits))) | (I{} + (Int(L::kBias) << L::kBits));
-      std::memcpy(&mantissa, &bits, sizeof bits);
+      normalise();
       inverse = Scalar(1) / pivot;
     };
     // Two elimination steps per pass over the trailing rows: each entry is loaded and stored
@@ -224,12 +282,48 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
   }
 }
 
+// The parity of a row order: +1 or -1.
+int parity(const std::vector<int>& order) {
+  std::vector<char> seen(order.size(), 0);
+  int cycles = 0;
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (seen[i]) continue;
+    ++cycles;
+    for (size_t j = i; !seen[j]; j = size_t(order[j])) seen[j] = 1;
+  }
+  return (int(order.size()) - cycles) % 2 == 0 ? 1 : -1;
+}
+
 template <typename Scalar>
 struct Determinants {
   template <int kBytes>
   static void run(const Rows<Scalar>* a, const Rows<Scalar>* b, int n, const Scalar* v, int count,
-                  SignedLog<Scalar>* out, Scalar* matrices) {
-    determinants<Scalar, kBytes>(*a, *b, n, v, count, out, matrices);
+                  SignedLog<Scalar>* out, Scalar* matrices, PivotHint* hint) {
+    if (!hint || matrices) {
+      determinants<Scalar, kBytes, false>(*a, *b, n, v, count, out, matrices, Plan{});
+      return;
+    }
+    // Partial pivoting of values[0..m), the order of values[record] becoming the hint.
+    auto learn = [&](const Scalar* values, int m, SignedLog<Scalar>* into, int record) {
+      hint->rows.resize(size_t(n));
+      Plan plan;
+      plan.record = record;
+      plan.recorded = hint->rows.data();
+      determinants<Scalar, kBytes, false>(*a, *b, n, values, m, into, nullptr, plan);
+      hint->sign = parity(hint->rows);
+    };
+    if (hint->rows.size() != size_t(n)) {
+      const int first = std::min(count, bezout_lane_count<Scalar>());
+      learn(v, first, out, first - 1);
+      v += first;
+      out += first;
+      count -= first;
+    }
+    if (count == 0) return;
+    Plan plan;
+    plan.order = hint->rows.data();
+    plan.order_sign = hint->sign;
+    determinants<Scalar, kBytes, true>(*a, *b, n, v, count, out, nullptr, plan);
   }
 };
 
@@ -241,21 +335,22 @@ int native_vector_bytes() { return vector_lanes::native_bytes(); }
 // narrower ones; the values per call stay fixed, so the scan's steps (and answers) do not depend
 // on the CPU.
 void bezout_determinants(const Rows<double>& a, const Rows<double>& b, int n, const double* v,
-                         int count, SignedLog<double>* out, int vector_bytes) {
+                         int count, SignedLog<double>* out, int vector_bytes, PivotHint* hint) {
   vector_lanes::dispatch<Determinants<double>>(vector_bytes, &a, &b, n, v, count, out,
-                                               static_cast<double*>(nullptr));
+                                               static_cast<double*>(nullptr), hint);
 }
 void bezout_determinants(const Rows<float>& a, const Rows<float>& b, int n, const float* v,
-                         int count, SignedLog<float>* out, int vector_bytes) {
+                         int count, SignedLog<float>* out, int vector_bytes, PivotHint* hint) {
   vector_lanes::dispatch<Determinants<float>>(vector_bytes, &a, &b, n, v, count, out,
-                                              static_cast<float*>(nullptr));
+                                              static_cast<float*>(nullptr), hint);
 }
 
 template <typename Scalar>
 void bezout_matrices(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Scalar* v,
                      int count, Scalar* out) {
   std::vector<SignedLog<Scalar>> unused(static_cast<size_t>(count));
-  vector_lanes::run_baseline<Determinants<Scalar>>(&a, &b, n, v, count, unused.data(), out);
+  vector_lanes::run_baseline<Determinants<Scalar>>(&a, &b, n, v, count, unused.data(), out,
+                                                   static_cast<PivotHint*>(nullptr));
 }
 template void bezout_matrices<float>(const Rows<float>&, const Rows<float>&, int, const float*, int,
                                      float*);

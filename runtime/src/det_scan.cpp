@@ -177,10 +177,11 @@ struct Evaluator {
   int n;
   int count = 0;
   std::vector<SignedLog<Scalar>>& out;
+  PivotHint* hint;
 
   const std::vector<SignedLog<Scalar>>& operator()(const std::vector<Scalar>& vs) {
     out.resize(vs.size());
-    bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data());
+    bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data(), 0, hint);
     count += int(vs.size());
     return out;
   }
@@ -201,7 +202,15 @@ int scan_det_roots(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, Scalar l
   vs.clear();
   samples.clear();
   searches.clear();
-  Evaluator<Scalar> det{a, b, n, 0, values};
+  // Double's scan prefers the row order its first samples pivoted in (bezout_lanes.hpp): RR
+  // 52.4 -> 41.3, RT 191.2 -> 161.4 and TR 867 -> 778 us per tuple on the AVX2 EPYC (best of 6,
+  // 5 and 3 interleaved rounds), recall unchanged (1.0 on the benchmark's planted tuples). Float
+  // keeps partial pivoting: its determinant's sign is rounding noise over wide stretches of v, its
+  // recall rests on those signs, and the order moved it (RR 1.0 -> 0.9995, RRR 0.9667 -> 0.9833)
+  // for 2-4% of its time.
+  thread_local PivotHint hint;
+  hint.rows.clear();
+  Evaluator<Scalar> det{a, b, n, 0, values, std::is_same_v<Scalar, double> ? &hint : nullptr};
   const int pieces = std::max(1, settings.pieces);
   // One sample beyond each end gives the end pieces neighbours, so a close pair at v = 0 or 1 is
   // searched like any other.

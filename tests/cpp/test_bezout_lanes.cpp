@@ -1,11 +1,13 @@
 // The SIMD-lane Bézout determinants against an independent route: the same Chionh-Zhang-Goldman
 // matrix assembled entry by entry from its closed form and factorised by Eigen's LU in long
 // double, one v at a time. Lanes pick pivots independently, so the v values are spread to make
-// them disagree. Random Bézout matrices are often ill-conditioned, so each comparison allows the
-// error its condition number implies (from an SVD) and skips signs it cannot determine.
+// them disagree; the same holds with a preferred row order (threshold pivoting). Random Bézout
+// matrices are often ill-conditioned, so each comparison allows the error its condition number
+// implies (from an SVD) and skips signs it cannot determine.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -64,7 +66,21 @@ Reference reference(const specpoly::Rows<double>& a, const specpoly::Rows<double
   return r;
 }
 
-TEST(BezoutLanes, MatchesLongDoubleLuForEverySizeAndLane) {
+// How a test hands the elimination its row order: none (partial pivoting), a fresh hint (the
+// first values pivot, the rest prefer their order), or a hint of the reversed rows, which no
+// value's pivoting follows, so nearly every step falls back on the search.
+enum class Hint { kNone, kLearned, kReversed };
+
+specpoly::PivotHint make_hint(Hint kind, int n) {
+  specpoly::PivotHint h;
+  if (kind == Hint::kReversed) {
+    for (int i = n - 1; i >= 0; --i) h.rows.push_back(i);
+    h.sign = (n / 2) % 2 == 0 ? 1 : -1;  // n / 2 transpositions
+  }
+  return h;
+}
+
+void expect_matches_long_double_lu(Hint kind) {
   std::mt19937 g(7);
   int checked_signs = 0;
   for (int n : {1, 2, 5, 8, 15, 22, 31, 46}) {
@@ -72,7 +88,9 @@ TEST(BezoutLanes, MatchesLongDoubleLuForEverySizeAndLane) {
     std::vector<double> vs;
     for (int i = 0; i < 37; ++i) vs.push_back(-0.5 + 2.0 * i / 36.0);
     std::vector<specpoly::SignedLog<double>> out(vs.size());
-    specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data());
+    specpoly::PivotHint hint = make_hint(kind, n);
+    specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data(), 0,
+                                  kind == Hint::kNone ? nullptr : &hint);
     for (size_t i = 0; i < vs.size(); ++i) {
       const Reference ref = reference(a, b, n, vs[i]);
       // Backward-stable elimination: relative error of det about n * condition * epsilon.
@@ -87,27 +105,77 @@ TEST(BezoutLanes, MatchesLongDoubleLuForEverySizeAndLane) {
   EXPECT_GT(checked_signs, 100);  // the conditioning filter must leave most cases in
 }
 
+TEST(BezoutLanes, MatchesLongDoubleLuForEverySizeAndLane) {
+  expect_matches_long_double_lu(Hint::kNone);
+}
+
+TEST(BezoutLanes, PreferredRowOrderMatchesLongDoubleLu) {
+  expect_matches_long_double_lu(Hint::kLearned);
+}
+
+TEST(BezoutLanes, RowOrderThatNoValueFollowsStillMatchesLongDoubleLu) {
+  expect_matches_long_double_lu(Hint::kReversed);
+}
+
+// A fresh hint learns the order in which one of the first values pivoted: a permutation of the
+// rows, with its parity; a hint of another size is learned again.
+TEST(BezoutLanes, HintLearnsAPermutationAndItsParity) {
+  std::mt19937 g(13);
+  for (int n : {3, 15, 22}) {
+    const auto a = random_rows<double>(g, n / 2, 6), b = random_rows<double>(g, n, 9);
+    std::vector<double> vs;
+    for (int i = 0; i < 20; ++i) vs.push_back(-0.5 + 2.0 * i / 19.0);
+    std::vector<specpoly::SignedLog<double>> out(vs.size());
+    specpoly::PivotHint hint;
+    hint.rows = {0, 1};  // another size's order
+    specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data(), 0, &hint);
+    ASSERT_EQ(int(hint.rows.size()), n);
+    std::vector<int> sorted = hint.rows;
+    std::sort(sorted.begin(), sorted.end());
+    for (int i = 0; i < n; ++i) EXPECT_EQ(sorted[size_t(i)], i) << "n " << n;
+    // Parity by sorting a copy with transpositions.
+    std::vector<int> p = hint.rows;
+    int sign = 1;
+    for (int i = 0; i < n; ++i)
+      while (p[size_t(i)] != i) {
+        std::swap(p[size_t(i)], p[size_t(p[size_t(i)])]);
+        sign = -sign;
+      }
+    EXPECT_EQ(hint.sign, sign) << "n " << n;
+  }
+}
+
 // The scan's answers may not depend on the CPU: every lane width it can run gives every lane the
 // same sign and log2, bit for bit, whether the lanes' pivots agree (rows swapped by pointer) or
 // not (rows swapped by selects).
 template <typename Scalar>
-void expect_same_bits_at_every_width() {
+void expect_same_bits_at_every_width(Hint kind) {
   std::mt19937 g(11);
   int compared = 0;
   for (int n : {2, 5, 15, 22}) {
     const auto a = random_rows<Scalar>(g, n / 2, 6), b = random_rows<Scalar>(g, n, 9);
     std::vector<Scalar> vs;
     for (int i = 0; i < 37; ++i) vs.push_back(Scalar(-0.5 + 2.0 * i / 36.0));
-    std::vector<specpoly::SignedLog<Scalar>> widest(vs.size());
-    specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), widest.data());
+    // Each width starts from the same hint; a second call follows the order the first learned.
+    auto run = [&](int bytes, std::vector<specpoly::SignedLog<Scalar>>& out) {
+      out.resize(2 * vs.size());
+      specpoly::PivotHint hint = make_hint(kind, n);
+      specpoly::PivotHint* h = kind == Hint::kNone ? nullptr : &hint;
+      specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data(), bytes, h);
+      specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data() + vs.size(),
+                                    bytes, h);
+    };
+    std::vector<specpoly::SignedLog<Scalar>> widest;
+    run(0, widest);
     for (const int bytes : {16, 32, 64}) {
       if (bytes > specpoly::native_vector_bytes()) continue;
-      std::vector<specpoly::SignedLog<Scalar>> out(vs.size());
-      specpoly::bezout_determinants(a, b, n, vs.data(), int(vs.size()), out.data(), bytes);
-      for (size_t i = 0; i < vs.size(); ++i) {
-        EXPECT_EQ(out[i].sign, widest[i].sign) << bytes << " bytes, n " << n << " v " << vs[i];
+      std::vector<specpoly::SignedLog<Scalar>> out;
+      run(bytes, out);
+      for (size_t i = 0; i < out.size(); ++i) {
+        const Scalar v = vs[i % vs.size()];
+        EXPECT_EQ(out[i].sign, widest[i].sign) << bytes << " bytes, n " << n << " v " << v;
         EXPECT_EQ(std::memcmp(&out[i].log2, &widest[i].log2, sizeof(Scalar)), 0)
-            << bytes << " bytes, n " << n << " v " << vs[i] << ": " << out[i].log2 << " vs "
+            << bytes << " bytes, n " << n << " v " << v << ": " << out[i].log2 << " vs "
             << widest[i].log2;
         ++compared;
       }
@@ -117,11 +185,19 @@ void expect_same_bits_at_every_width() {
 }
 
 TEST(BezoutLanes, EveryLaneWidthGivesTheSameBitsInDouble) {
-  expect_same_bits_at_every_width<double>();
+  expect_same_bits_at_every_width<double>(Hint::kNone);
 }
 
 TEST(BezoutLanes, EveryLaneWidthGivesTheSameBitsInFloat) {
-  expect_same_bits_at_every_width<float>();
+  expect_same_bits_at_every_width<float>(Hint::kNone);
+}
+
+// With a preferred order some lanes of a step keep their row and others search: each lane's
+// bits must still not depend on which lanes share its register.
+TEST(BezoutLanes, EveryLaneWidthGivesTheSameBitsWithAPreferredOrder) {
+  expect_same_bits_at_every_width<double>(Hint::kLearned);
+  expect_same_bits_at_every_width<double>(Hint::kReversed);
+  expect_same_bits_at_every_width<float>(Hint::kLearned);
 }
 
 TEST(BezoutLanes, UnsupportedLaneWidthIsRefusedByName) {
