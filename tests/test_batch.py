@@ -138,7 +138,7 @@ def test_bench_batch_json_contract():
 
 def test_side_by_side_comparison_and_its_report():
     """`--batched`: every row of a chain, interleaved, and the report's figures from those rows."""
-    rows = bench.compare_paths(Chain.parse("R"), repeats=2, tuples=120)
+    rows = bench.compare_paths(Chain.parse("R"), repeats=2, tuples=120, min_seconds=0)
     configs = {(r["path"], r["precision"], r["threads"]) for r in rows}
     assert configs == {
         (path, precision, threads)
@@ -158,6 +158,14 @@ def test_side_by_side_comparison_and_its_report():
     total = sum(phases.values())
     assert f"roots {100 * phases['roots'] / total:.0f}%" in text
     assert "float over double (one thread; target ≥ 1.7x): R scalar" in text
+    assert "(2–2 rounds here)" in text
+
+
+def test_side_by_side_rounds_continue_for_their_time():
+    """One-vertex rows keep taking turns until min_seconds have passed, and report the count."""
+    rows = bench.compare_paths(Chain.parse("R"), repeats=2, tuples=40, min_seconds=0.3)
+    rounds = {r["repeats"] for r in rows}
+    assert len(rounds) == 1 and rounds.pop() > 2
 
 
 def test_bad_lanes_and_threads_are_one_line_errors():

@@ -257,8 +257,20 @@ PEAK_TARGETS = {"R": 0.2, "T": 0.4, "RR": 10.0}
 COMPARE_THREADS = (1, 2)
 
 
+# Rounds of the side-by-side comparison go on until they have taken this long (and at least
+# `repeats` of them ran): a one-vertex round lasts about 20 ms, while this host's fast and slow
+# spells last seconds, so seven rounds fell inside one spell and two-thread R read anywhere
+# from 1.4x to 1.9x its one-thread time from run to run.
+COMPARE_SECONDS = 3.0
+COMPARE_MAX_ROUNDS = 301
+
+
 def compare_paths(
-    chain: Chain, repeats: int = 7, seed: int = 3, tuples: int | None = None
+    chain: Chain,
+    repeats: int = 7,
+    seed: int = 3,
+    tuples: int | None = None,
+    min_seconds: float = COMPARE_SECONDS,
 ) -> list[dict[str, Any]]:
     """The scalar solver and the batch API, double and float, on 1 and 2 threads, in one run.
 
@@ -268,7 +280,8 @@ def compare_paths(
     every stage for one-vertex chains; the coefficient kernels of a lane
     group's tuples for multi-vertex chains that start with R (those that start with T put their
     own systems in lanes either way, so their two paths are one). tuples: planted tuples (None:
-    the benchmark's count for the chain).
+    the benchmark's count for the chain). Rounds run until min_seconds have passed, at least
+    `repeats` of them (multi-vertex chains: exactly min(repeats, 3)); each row reports how many.
     """
     rt = runtime.load()
     if tuples is None:
@@ -292,7 +305,14 @@ def compare_paths(
     # row's repeats back to back made ratios between rows (float over double, two threads over
     # one) swing with the host's load rather than with the code.
     timings: dict[tuple[str, str, str, int], list[dict[str, Any]]] = {c: [] for c in configs}
-    for _ in range(repeats):
+    started = time.perf_counter()
+    rounds = 0
+    while rounds < repeats or (
+        len(chain) == 1
+        and rounds < COMPARE_MAX_ROUNDS
+        and time.perf_counter() - started < min_seconds
+    ):
+        rounds += 1
         for config in configs:
             precision, _, lanes, threads = config
             timings[config].append(
@@ -334,7 +354,7 @@ def compare_paths(
                 "recall": recall,
                 "invalid_paths": invalid,
                 "phases": phases,
-                "repeats": repeats,
+                "repeats": rounds,
                 "scalar_fallbacks": timed[-1]["scalar_fallbacks"]
                 if path == "batched" and len(chain) == 1
                 else None,
@@ -551,6 +571,7 @@ def profile_prose(
         per_eval = rr[0]["phases"].get("roots", 0.0) / evals
         text += (
             " The bisection solver's determinant scan (LU factorisations of R(v) in SIMD lanes, "
+            "pivoted by threshold in the row order of the scan's first samples, "
             f"{evals:.0f} per RR tuple here, at most {per_eval:.2f} µs each: the root phase over "
             "the evaluations) is what RR would have to shed to approach its target; dividing b "
             "by a first (det R(v) is, up to constant factors, the determinant of the 8x8 Bézout "
@@ -568,6 +589,14 @@ def compare_markdown(
     rt = runtime.load()
     ghz = clock_ghz()
     lanes_d, lanes_f = rt.batch_lanes("double"), rt.batch_lanes("float")
+    one_vertex = [rows[0]["repeats"] for chain, rows in compare.items() if len(chain) == 1]
+    rounds = (
+        f" One-vertex chains take rounds for {COMPARE_SECONDS:g} s "
+        f"({min(one_vertex)}–{max(one_vertex)} rounds here): a round of theirs lasts "
+        "milliseconds, the host's spells seconds."
+        if one_vertex
+        else ""
+    )
     lines = [
         "",
         "## Scalar and batched, float and double, one and two threads",
@@ -575,7 +604,8 @@ def compare_markdown(
         f"Each chain's rows were measured side by side in one run on the same planted tuples, "
         f"with the batch API's clock (wall time of whole `solve_batch_paths` calls over all "
         f"threads, flat answers, median of the repeats; the rows take turns, one repeat each per "
-        f"round, so that all of a chain's rows share the host's fast and slow spells). `scalar` "
+        f"round, so that all of a chain's rows share the host's fast and slow spells).{rounds} "
+        f"`scalar` "
         f"is the scalar solver tuple by "
         f"tuple; `batched` runs every stage in SIMD lanes ({rt.batch_arch()} here: "
         f"{lanes_d} doubles or {lanes_f} floats per lane group, chosen at run time): the "
