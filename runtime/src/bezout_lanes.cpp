@@ -87,7 +87,8 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
       for (int l = 0; l < kWidth && start + l < count; ++l)
         for (int e = 0; e < n * n; ++e) matrices[size_t(start + l) * n * n + e] = m[e][l];
 
-    // Gaussian elimination with partial pivoting in every lane. Rows are reached through
+    // Gaussian elimination with partial pivoting in every lane (or threshold pivoting in a
+    // preferred order, kPredicted: see PivotHint). Rows are reached through
     // pointers: when every lane picks the same pivot row (neighbouring v mostly do), the
     // exchange is a pointer swap; otherwise rows are exchanged per lane by selects.
     V* row[kMaxOrder];
