@@ -69,6 +69,8 @@ def test_tradeoff_command_writes_json_and_plot(tmp_path):
     results = json.loads(run.stdout)
     assert [r["chain"] for r in results] == ["R", "RR"]
     for result in results:
+        # The settings take turns: R (one vertex) for its seconds, RR for the repeats.
+        assert result["rounds"] >= 3 if result["chain"] == "R" else result["rounds"] == 5
         knobs = {s["knob"] for s in result["settings"]}
         assert {"default", "solver" if result["chain"] == "R" else "pieces"} <= knobs
         assert {s["scalar"] for s in result["settings"]} == {"double", "float"}

@@ -10,13 +10,21 @@ counts every path, not only the planted one.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from . import runtime
-from .bench import QZ_TUPLES, _planted, machine, markdown_table
+from .bench import (
+    COMPARE_MAX_ROUNDS,
+    COMPARE_SECONDS,
+    QZ_TUPLES,
+    _planted,
+    machine,
+    markdown_table,
+)
 from .chain import Chain
 from .complete import complete_paths, matches
 from .forward import PlantedCase, as_batch
@@ -99,20 +107,62 @@ def _bisection(**options: Any) -> dict[str, Any]:
     return {"solver": "bisection", **options}
 
 
+def _setting_cases(chain: Chain, cases: list[PlantedCase], setting: Setting) -> list[PlantedCase]:
+    """The cases a setting runs on: QZ on the first few only."""
+    if setting.options.get("solver") == "qz":
+        return cases[: QZ_TUPLES[str(chain)]]
+    return cases
+
+
+def time_settings(
+    chain: Chain,
+    cases: list[PlantedCase],
+    settings: list[Setting],
+    repeats: int,
+    min_seconds: float = COMPARE_SECONDS,
+) -> tuple[list[float], int]:
+    """Median µs per tuple of every setting, the settings taking turns round by round.
+
+    One timed repeat of each setting per round, as the benchmark's side-by-side rows do, so that
+    all settings share the host's fast and slow spells: timed back to back, a setting could land
+    in a slow spell and its neighbour in a fast one, and the frontier followed the host. Rounds
+    run until min_seconds have passed and at least `repeats` ran (multi-vertex chains: exactly
+    `repeats`, their rounds being long already).
+
+    Returns:
+        The medians, in the order of `settings`, and the number of rounds.
+    """
+    rt = runtime.load()
+    calls = [
+        (as_batch(_setting_cases(chain, cases, s)), {**s.options, "precision": s.precision})
+        for s in settings
+    ]
+    times: list[list[float]] = [[] for _ in settings]
+    started = time.perf_counter()
+    rounds = 0
+    while rounds < repeats or (
+        len(chain) == 1
+        and rounds < COMPARE_MAX_ROUNDS
+        and time.perf_counter() - started < min_seconds
+    ):
+        rounds += 1
+        for k, (batch, options) in enumerate(calls):
+            times[k].append(rt.bench(str(chain), *batch, repeats=1, **options)["us_per_tuple"])
+    return [float(np.median(t)) for t in times], rounds
+
+
 def measure(
     chain: Chain,
     cases: list[PlantedCase],
     setting: Setting,
-    repeats: int,
+    us_per_tuple: float,
     complete: list[list[np.ndarray]] | None = None,
 ) -> dict[str, Any]:
-    """Times and scores one setting on the planted cases (QZ on the first few only)."""
+    """Scores one setting on the planted cases (QZ on the first few only), with its time."""
     rt = runtime.load()
-    if setting.options.get("solver") == "qz":
-        cases = cases[: QZ_TUPLES[str(chain)]]
+    cases = _setting_cases(chain, cases, setting)
     batch = as_batch(cases)
     options = {**setting.options, "precision": setting.precision}
-    timed = rt.bench(str(chain), *batch, repeats=repeats, **options)
     answers = rt.solve_batch(str(chain), *batch, **options)
     row: dict[str, Any] = {
         "knob": setting.knob,
@@ -121,7 +171,7 @@ def measure(
         "scalar": setting.precision,
         "label": setting.label(),
         "tuples": len(cases),
-        "us_per_tuple": timed["us_per_tuple"],
+        "us_per_tuple": us_per_tuple,
         **score_answers(cases, answers, setting.precision),
     }
     if complete is not None:
@@ -181,7 +231,8 @@ def tradeoff_chain(
     Args:
         chain: The chain.
         tuples: Planted tuples (default: TRADEOFF_TUPLES for the chain).
-        repeats: Timed repeats per setting (the median is reported).
+        repeats: Rounds of timed repeats, one per setting each (the median is reported); see
+            :func:`time_settings`.
         seed: Seed of the planted geometry.
         complete_tuples: Tuples with exact complete path sets (single-vertex chains only).
         progress: Called with a label before each setting, for a progress bar.
@@ -189,7 +240,7 @@ def tradeoff_chain(
             chains); each setting's "complete recall" there counts the reference paths it finds.
 
     Returns:
-        chain, machine, tuples, settings (rows as in :func:`measure`), the Pareto frontier
+        chain, machine, tuples, rounds, settings (rows as in :func:`measure`), the Pareto frontier
         (indices into settings) and, for multi-vertex chains, the reference's cross-check.
     """
     rt = runtime.load()
@@ -206,15 +257,20 @@ def tradeoff_chain(
         if progress:
             progress(f"{chain}: highest-accuracy reference")
         complete, reference = _reference_paths(chain, cases[:reference_tuples])
+    settings = settings_for(chain, defaults)
+    if progress:
+        progress(f"{chain}: timing {len(settings)} settings in turns")
+    times, rounds = time_settings(chain, cases, settings, repeats)
     rows = []
-    for setting in settings_for(chain, defaults):
+    for setting, us in zip(settings, times):
         if progress:
-            progress(f"{chain}: {setting.label()}")
-        rows.append(measure(chain, cases, setting, repeats, complete))
+            progress(f"{chain}: scoring {setting.label()}")
+        rows.append(measure(chain, cases, setting, us, complete))
     out = {
         "chain": str(chain),
         "machine": machine(),
         "tuples": count,
+        "rounds": rounds,
         "settings": rows,
         "frontier": pareto(rows),
     }
@@ -281,7 +337,10 @@ def tradeoff_markdown(results: list[dict[str, Any]], command: str, plot: str | N
         f"Written by `specpoly {command}` (run by `make tradeoff`); do not edit by hand.",
         "",
         f"Machine: {results[0]['machine']}. One thread. Each setting changes one knob from the "
-        "defaults; `µs` is the median over the repeats, `recall` the fraction of forward-traced "
+        "defaults; `µs` is the median over rounds in which the chain's settings take turns, "
+        "one timed repeat each (so that all of them share the host's fast and slow spells; "
+        "one-vertex chains take rounds for at least "
+        f"{COMPARE_SECONDS:g} s), `recall` the fraction of forward-traced "
         "planted paths found, `precision` the fraction of returned paths that pass the "
         "independent physics check, and the errors are the largest vertex distance of each "
         "found planted path to the planted one. `complete recall` counts every path of the "
@@ -293,7 +352,10 @@ def tradeoff_markdown(results: list[dict[str, Any]], command: str, plot: str | N
         lines += [f"![time against recall]({plot})", ""]
     for result in results:
         header, rows = tradeoff_rows(result)
-        lines += [f"## {result['chain']} ({result['tuples']} planted tuples)", ""]
+        lines += [
+            f"## {result['chain']} ({result['tuples']} planted tuples, {result['rounds']} rounds)",
+            "",
+        ]
         if "reference" in result:
             ref = result["reference"]
             lines += [
