@@ -7,6 +7,9 @@ independent physics check in both precisions. docs/stability.md has the measured
 import numpy as np
 import pytest
 
+from specpoly import runtime
+from specpoly.forward import as_batch
+from specpoly.scoring import score_answers
 from specpoly.stability import CLASSES, overall_recall, plant_class, run_suite
 
 
@@ -53,3 +56,21 @@ def test_classes_are_what_they_say():
         assert np.linalg.norm(np.cross(n[0], n[1])) < 1e-12 * np.linalg.norm(n[0]) * np.linalg.norm(
             n[1]
         )
+
+
+@pytest.mark.parametrize("chain", ["R", "T"])
+@pytest.mark.parametrize("lanes", ["auto", "none"])
+def test_paths_on_edges_and_at_corners_are_all_found_in_double(chain, lanes):
+    """Every planted edge and corner path, batched and scalar. A v-root is only as accurate as the
+    determinant's conditioning, so the u-root of a corner path can sit just outside the triangle:
+    without the seed window's margin, a T path at the corner (0, 1) of this set was lost."""
+    cases = plant_class("roots on edges and vertices", chain, 100, 5)
+    answers = runtime.load().solve_batch(
+        chain, *as_batch(cases), precision="double", threads=1, lanes=lanes
+    )
+    lost = [
+        (i, cases[i].uv[0].tolist())
+        for i, (case, answer) in enumerate(zip(cases, answers))
+        if score_answers([case], [answer], "double", relative=True)["recall"] < 1
+    ]
+    assert lost == []

@@ -27,6 +27,7 @@
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
 #include "specpoly/query_check.hpp"
+#include "specpoly/root_rules.hpp"
 #include "specpoly/solver.hpp"
 
 namespace specpoly {
@@ -137,6 +138,7 @@ class ChunkSolver {
     LaneBlock<Scalar>& blk = *w.groups[g];
     blk.lanes = lanes;
     blk.slack = Scalar(w.phases[0]->inside_tolerance());
+    blk.seed_window = Scalar(w.phases[0]->inside_tolerance() + kSeedWindowMargin);
     blk.newton_steps = w.phases[0]->newton_steps();
     blk.candidate_tolerance = Scalar(candidate_tolerance<Scalar>());
     blk.inside_tolerance = w.phases[0]->inside_tolerance();

@@ -276,7 +276,7 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   const ChainKernels<Scalar>& k = *kernels_;
   const ExpandBivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
   const int da = fa.degree_u(), db = fb.degree_u();
-  const Scalar slack = Scalar(inside_tolerance_);
+  const Scalar window = Scalar(inside_tolerance_ + kSeedWindowMargin);
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
   thread_local std::vector<std::pair<Scalar, Scalar>> siblings;
   siblings.clear();
@@ -297,10 +297,11 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
       d_first = fallback.degree_u();
       fallback.in_u(v, first);
     }
-    // Inside the triangle u <= 1 - v; the slack lets edge paths through. Unrolled chains have
-    // u-degrees within kExpandSize, and the root finder's scratch is sized by its bound.
+    // Inside the triangle u <= 1 - v; the window's margin lets edge paths through
+    // (kSeedWindowMargin). Unrolled chains have u-degrees within kExpandSize, and the root
+    // finder's scratch is sized by its bound.
     const int n =
-        find_roots<Capacity::kExpandSize>(first, d_first, -slack, Scalar(1) - v + slack, us);
+        find_roots<Capacity::kExpandSize>(first, d_first, -window, Scalar(1) - v + window, us);
     for (int i = 0; i < n; ++i) add_candidate(s, fa, fb, us[i], v, &siblings);
   }
   for (const auto& [u, v] : siblings) add_candidate(s, fa, fb, u, v, nullptr);

@@ -30,4 +30,12 @@ constexpr int det_lane_depth() {
   return std::numeric_limits<Scalar>::digits > 24 ? 7 : 5;
 }
 
+// u-seeds at a v-root are sought this far beyond the triangle's edges, on top of the inside
+// tolerance: a v-root is only as accurate as det R's conditioning lets it be, and the u-root it
+// gives can then sit just outside the window for a path on an edge or at a corner. The polish
+// moves the seed onto the path, and the inside test judges it. (A T path at the corner (0, 1)
+// of the stability suite had its u-root between 1e-7 and 1e-6 outside, and was lost at the
+// 1e-7 inside tolerance; the bisection solver's seeds already had a margin of 0.01.)
+inline constexpr double kSeedWindowMargin = 1e-4;
+
 }  // namespace specpoly

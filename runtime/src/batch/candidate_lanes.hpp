@@ -231,8 +231,9 @@ struct CandidateLanes {
     }
   }
 
-  // find_roots(a(., v), 2, -slack, 1 - v + slack) where its outcome is clear-cut; `special`
-  // where the scalar path may differ (its root-at-boundary, tangency and degree-drop rules).
+  // find_roots(a(., v), 2, -w, 1 - v + w), w the seed window, where its outcome is clear-cut;
+  // `special` where the scalar path may differ (its root-at-boundary, tangency and degree-drop
+  // rules).
   static void u_roots(const LaneBlock<S>& blk, const int* lane, B v, S* r0_out, S* r1_out,
                       bool* has0_out, bool* has1_out, bool* special_out) {
     constexpr S eps = std::numeric_limits<S>::epsilon();
@@ -253,8 +254,8 @@ struct CandidateLanes {
     const B inv = one / L::select(special, one, cmax);
     B p[3];
     for (int i = 0; i < 3; ++i) p[i] = c[i] * inv;
-    const B slack(blk.slack);
-    const B lo = -slack, hi = one - v + slack;
+    const B window(blk.seed_window);
+    const B lo = -window, hi = one - v + window;
     const M ordered = lo <= hi;
     const B rmax = L::max(one, L::max(L::abs(lo), L::abs(hi)));
     const B xtol = B(S(4) * eps) * rmax;

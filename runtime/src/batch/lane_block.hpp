@@ -47,9 +47,10 @@ inline constexpr int kMaxCandidates = 2 * Capacity::kDetDegree;
 
 template <typename Scalar>
 struct LaneBlock {
-  int lanes = 1;         // SIMD width of the stages that fill this block
-  Scalar slack = 0;      // the inside-triangle slack: roots are sought on [-slack, 1 + slack]
-  int newton_steps = 2;  // polish steps per candidate (Options::newton_steps)
+  int lanes = 1;           // SIMD width of the stages that fill this block
+  Scalar slack = 0;        // the inside-triangle slack: roots are sought on [-slack, 1 + slack]
+  Scalar seed_window = 0;  // u-seeds are sought on [-seed_window, 1 - v + seed_window]
+  int newton_steps = 2;    // polish steps per candidate (Options::newton_steps)
   Scalar candidate_tolerance = 0;  // |a|, |b| over their term sizes for a converged candidate
   double inside_tolerance = 0;     // barycentric slack of the physics check
   double law_tolerance = 0;        // largest accepted residual of the law
