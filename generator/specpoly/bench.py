@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import platform
 import time
+from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -265,6 +266,23 @@ COMPARE_SECONDS = 3.0
 COMPARE_MAX_ROUNDS = 301
 
 
+def take_turns(
+    run_round: Callable[[], None], repeats: int, keep_going: bool, min_seconds: float
+) -> int:
+    """Runs run_round `repeats` times and, if keep_going, on until min_seconds have passed.
+
+    At most COMPARE_MAX_ROUNDS rounds either way; returns how many ran.
+    """
+    started = time.perf_counter()
+    rounds = 0
+    while rounds < repeats or (
+        keep_going and rounds < COMPARE_MAX_ROUNDS and time.perf_counter() - started < min_seconds
+    ):
+        rounds += 1
+        run_round()
+    return rounds
+
+
 def compare_paths(
     chain: Chain,
     repeats: int = 7,
@@ -305,14 +323,8 @@ def compare_paths(
     # row's repeats back to back made ratios between rows (float over double, two threads over
     # one) swing with the host's load rather than with the code.
     timings: dict[tuple[str, str, str, int], list[dict[str, Any]]] = {c: [] for c in configs}
-    started = time.perf_counter()
-    rounds = 0
-    while rounds < repeats or (
-        len(chain) == 1
-        and rounds < COMPARE_MAX_ROUNDS
-        and time.perf_counter() - started < min_seconds
-    ):
-        rounds += 1
+
+    def one_round() -> None:
         for config in configs:
             precision, _, lanes, threads = config
             timings[config].append(
@@ -325,6 +337,8 @@ def compare_paths(
                     lanes=lanes,
                 )
             )
+
+    rounds = take_turns(one_round, repeats, len(chain) == 1, min_seconds)
     rows = []
     base: dict[str, float] = {}
     for config in configs:

@@ -10,21 +10,13 @@ counts every path, not only the planted one.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from . import runtime
-from .bench import (
-    COMPARE_MAX_ROUNDS,
-    COMPARE_SECONDS,
-    QZ_TUPLES,
-    _planted,
-    machine,
-    markdown_table,
-)
+from .bench import COMPARE_SECONDS, QZ_TUPLES, _planted, machine, markdown_table, take_turns
 from .chain import Chain
 from .complete import complete_paths, matches
 from .forward import PlantedCase, as_batch
@@ -138,16 +130,12 @@ def time_settings(
         for s in settings
     ]
     times: list[list[float]] = [[] for _ in settings]
-    started = time.perf_counter()
-    rounds = 0
-    while rounds < repeats or (
-        len(chain) == 1
-        and rounds < COMPARE_MAX_ROUNDS
-        and time.perf_counter() - started < min_seconds
-    ):
-        rounds += 1
+
+    def one_round() -> None:
         for k, (batch, options) in enumerate(calls):
             times[k].append(rt.bench(str(chain), *batch, repeats=1, **options)["us_per_tuple"])
+
+    rounds = take_turns(one_round, repeats, len(chain) == 1, min_seconds)
     return [float(np.median(t)) for t in times], rounds
 
 
