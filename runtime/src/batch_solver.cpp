@@ -27,7 +27,6 @@
 #include "specpoly/phases.hpp"
 #include "specpoly/polish_rules.hpp"
 #include "specpoly/query_check.hpp"
-#include "specpoly/root_rules.hpp"
 #include "specpoly/solver.hpp"
 
 namespace specpoly {
@@ -138,7 +137,7 @@ class ChunkSolver {
     LaneBlock<Scalar>& blk = *w.groups[g];
     blk.lanes = lanes;
     blk.slack = Scalar(w.phases[0]->inside_tolerance());
-    blk.seed_window = Scalar(w.phases[0]->inside_tolerance() + kSeedWindowMargin);
+    blk.seed_window = Scalar(w.phases[0]->seed_window());
     blk.newton_steps = w.phases[0]->newton_steps();
     blk.candidate_tolerance = Scalar(candidate_tolerance<Scalar>());
     blk.inside_tolerance = w.phases[0]->inside_tolerance();

@@ -15,8 +15,8 @@ namespace {
 using vector_lanes::Lanes;
 
 // How a call eliminates: with kPredicted, by threshold pivoting in the preferred `order` (of
-// parity order_sign); otherwise by partial pivoting. `recorded`, if set, receives the order in
-// which value `record` was eliminated.
+// parity order_sign); otherwise by partial pivoting, and then `recorded`, if set, receives the
+// order in which value `record` was eliminated.
 struct Plan {
   const int* order = nullptr;
   int order_sign = 1;
@@ -95,11 +95,12 @@ void determinants(const Rows<Scalar>& a, const Rows<Scalar>& b, int n, const Sca
     for (int i = 0; i < n; ++i) row[i] = m + size_t(kPredicted ? plan.order[i] : i) * n;
     I sign = I{} + Int(kPredicted ? plan.order_sign : 1), dead = I{}, exponent = I{};
     // The lane whose exchanges are recorded in this pass, if any.
-    const int record_lane = plan.recorded && plan.record >= start && plan.record < start + kWidth
-                                ? plan.record - start
-                                : -1;
+    const int record_lane =
+        !kPredicted && plan.recorded && plan.record >= start && plan.record < start + kWidth
+            ? plan.record - start
+            : -1;
     if (record_lane >= 0)
-      for (int i = 0; i < n; ++i) plan.recorded[i] = kPredicted ? plan.order[i] : i;
+      for (int i = 0; i < n; ++i) plan.recorded[i] = i;
     V mantissa = V{} + Scalar(1);
     // Renormalises the running product to [1, 2) every pivot: its exponent moves to an integer.
     auto normalise = [&] {
@@ -304,18 +305,16 @@ struct Determinants {
       determinants<Scalar, kBytes, false>(*a, *b, n, v, count, out, matrices, Plan{});
       return;
     }
-    // Partial pivoting of values[0..m), the order of values[record] becoming the hint.
-    auto learn = [&](const Scalar* values, int m, SignedLog<Scalar>* into, int record) {
-      hint->rows.resize(size_t(n));
-      Plan plan;
-      plan.record = record;
-      plan.recorded = hint->rows.data();
-      determinants<Scalar, kBytes, false>(*a, *b, n, values, m, into, nullptr, plan);
-      hint->sign = parity(hint->rows);
-    };
+    // No order yet: the first batch's worth of values pivots partially, and the last of them
+    // gives the hint its order.
     if (hint->rows.size() != size_t(n)) {
       const int first = std::min(count, bezout_lane_count<Scalar>());
-      learn(v, first, out, first - 1);
+      hint->rows.resize(size_t(n));
+      Plan learn;
+      learn.record = first - 1;
+      learn.recorded = hint->rows.data();
+      determinants<Scalar, kBytes, false>(*a, *b, n, v, first, out, nullptr, learn);
+      hint->sign = parity(hint->rows);
       v += first;
       out += first;
       count -= first;

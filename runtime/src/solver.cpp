@@ -276,7 +276,7 @@ void Phases<Scalar>::validate(TupleState<Scalar>& s) const {
   const ChainKernels<Scalar>& k = *kernels_;
   const ExpandBivariate<Scalar> fa{s.a, k.exp_a, k.terms_a}, fb{s.b, k.exp_b, k.terms_b};
   const int da = fa.degree_u(), db = fb.degree_u();
-  const Scalar window = Scalar(inside_tolerance_ + kSeedWindowMargin);
+  const Scalar window = Scalar(seed_window());
   const Scalar noise = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
   thread_local std::vector<std::pair<Scalar, Scalar>> siblings;
   siblings.clear();

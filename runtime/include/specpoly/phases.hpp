@@ -8,6 +8,7 @@
 #include "specpoly/bivariate.hpp"
 #include "specpoly/chain_table.hpp"
 #include "specpoly/query.hpp"
+#include "specpoly/root_rules.hpp"
 #include "specpoly/validate.hpp"
 
 namespace specpoly {
@@ -59,6 +60,9 @@ class Phases {
                    double residual, const Scalar g[4],
                    std::vector<std::pair<Scalar, Scalar>>* siblings) const;
   double inside_tolerance() const { return inside_tolerance_; }
+  // u-seeds at a v-root are sought on [-w, 1 - v + w] for this w, in the scalar validation and
+  // the lanes alike (kSeedWindowMargin).
+  double seed_window() const { return inside_tolerance_ + kSeedWindowMargin; }
   double law_tolerance() const { return law_tolerance_; }
   int newton_steps() const { return newton_steps_; }
 
