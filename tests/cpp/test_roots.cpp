@@ -184,6 +184,34 @@ TYPED_TEST(RootsTest, EvaluatesByHorner) {
   EXPECT_EQ(dp, T(21));  // -3 + 6x^2
 }
 
+// The runtime-degree levels evaluate by four interleaved chains. Exact where every step is
+// (integers at x = 2), and otherwise within the evaluation noise find_roots assumes,
+// 2 (degree + 2) eps sum |c_i| |x|^i, against long double, at every degree up to 56.
+TYPED_TEST(RootsTest, FourChainEvaluationIsExactAndWithinHornerNoise) {
+  using T = TypeParam;
+  for (int degree = 0; degree <= 12; ++degree) {
+    std::vector<T> c(size_t(degree) + 1);
+    for (int i = 0; i <= degree; ++i) c[size_t(i)] = T((i * 7) % 5 - 2);
+    EXPECT_EQ(specpoly::eval_poly_4way(c.data(), degree, T(2)),
+              specpoly::eval_poly(c.data(), degree, T(2)))
+        << "degree " << degree;
+  }
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> coefficient(-1, 1), point(-1.25, 1.25);
+  for (int degree = 0; degree <= 56; ++degree) {
+    for (int draw = 0; draw < 200; ++draw) {
+      std::vector<T> c(size_t(degree) + 1);
+      for (T& ci : c) ci = T(coefficient(rng));
+      const T x = T(point(rng));
+      const std::vector<LD> cl = widened(c);
+      LD scale = 0;
+      for (int i = degree; i >= 0; --i) scale = scale * std::fabs(LD(x)) + std::fabs(cl[size_t(i)]);
+      const LD error = std::fabs(LD(specpoly::eval_poly_4way(c.data(), degree, x)) - eval(cl, x));
+      ASSERT_LE(error, 2 * (degree + 2) * eps<T>() * scale) << "degree " << degree << " x " << x;
+    }
+  }
+}
+
 // Random roots in [0, 1] (as many as the precision resolves, the rest outside), truth from
 // construction. Draws whose roots the rounded coefficients cannot pin down to well within their
 // separation are redrawn, so that the comparison is meaningful.

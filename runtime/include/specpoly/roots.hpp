@@ -23,6 +23,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace specpoly {
 
@@ -49,6 +50,25 @@ inline void eval_poly_deriv(const Scalar* c, int degree, Scalar x, Scalar& p, Sc
     dp = dp * x + p;
     p = p * x + c[i];
   }
+}
+
+// p(x) as four Horner chains in x^4, one per residue of the index mod 4, for the runtime-degree
+// levels: the chains are independent, so their latencies overlap, where Horner's one chain of
+// `degree` dependent steps bound those levels. The bisection solver's u-seeds reach degree 56
+// (RRR's b), and there a find_roots call took 1.8x fewer cycles (RRR's 3206 b-polynomials of
+// one benchmark run, 72195 -> 40828 cycles per call). The rounding is Horner's in kind: about
+// (degree + 4) eps sum |c_i| |x|^i.
+template <typename Scalar>
+inline Scalar eval_poly_4way(const Scalar* c, int degree, Scalar x) {
+  if (degree < 8) return eval_poly(c, degree, x);
+  const Scalar x2 = x * x, x4 = x2 * x2;
+  // Chain j holds c[j], c[j + 4], ...; its top index is the largest j + 4k <= degree.
+  const int top = degree - degree % 4;  // chain 0's top; chains j <= degree % 4 reach top + j
+  Scalar s[4];
+  for (int j = 0; j < 4; ++j) s[j] = j <= degree % 4 ? c[top + j] : Scalar(0);
+  for (int i = top - 4; i >= 0; i -= 4)
+    for (int j = 0; j < 4; ++j) s[j] = s[j] * x4 + c[i + j];
+  return (s[0] + x * s[1]) + x2 * (s[2] + x * s[3]);
 }
 
 namespace detail {
@@ -119,7 +139,7 @@ struct At<0, Scalar> {
   explicit At(Scalar x0) : x(x0) {}
   template <int D>
   Scalar eval(const Scalar* c, int degree) const {
-    return eval_poly(c, degree, x);
+    return eval_poly_4way(c, degree, x);
   }
 };
 
@@ -134,6 +154,24 @@ struct FallingTable {
         double f = 1;
         for (int j = i + 1; j <= i + k; ++j) f *= j;
         v[k][i] = f;
+      }
+    }
+  }
+};
+
+// C(i + r, r) at [r][i], for the scaled derivative rows p^(r) / r! above kFixedMax: built at
+// compile time by the recurrence that had run per call, C(i + r + 1, r) = C(i + r, r) (i + r +
+// 1) / (i + 1), in Scalar, so the rows keep their bits. Per call, that chain of about degree^2 / 2
+// dependent divisions had been a third of a degree-56 find_roots.
+template <int MaxDegree, typename Scalar>
+struct BinomialRows {
+  Scalar v[MaxDegree + 2][MaxDegree + 1];
+  constexpr BinomialRows() : v() {
+    for (int r = 0; r <= MaxDegree + 1; ++r) {
+      Scalar binom(1);
+      for (int i = 0; i + r <= MaxDegree; ++i) {
+        v[r][i] = binom;
+        binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
       }
     }
   }
@@ -773,11 +811,20 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
       if (slot_row[s] != r) {
         Scalar* q = ring[s].data();
         Scalar sum(0);
-        Scalar binom(1);  // C(i + r, r)
-        for (int i = 0; i <= n - r; ++i) {
-          q[i] = p[i + r] * binom;
-          sum += abs(q[i]);
-          binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
+        if constexpr (std::is_floating_point<Scalar>::value) {
+          static constexpr detail::BinomialRows<MaxDegree, Scalar> kBinomial{};
+          const Scalar* binom = kBinomial.v[r];  // C(i + r, r)
+          for (int i = 0; i <= n - r; ++i) {
+            q[i] = p[i + r] * binom[i];
+            sum += abs(q[i]);
+          }
+        } else {
+          Scalar binom(1);  // C(i + r, r)
+          for (int i = 0; i <= n - r; ++i) {
+            q[i] = p[i + r] * binom;
+            sum += abs(q[i]);
+            binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
+          }
         }
         if (r > n) q[0] = Scalar(0);
         slot_row[s] = r;
