@@ -30,6 +30,7 @@ add_library(specpoly_runtime STATIC
   src/det_scan.cpp
   src/batch_solver.cpp
   src/batch_bench.cpp
+  src/fma_peak.cpp
   src/batch/lane_stages.cpp
   src/batch/stages_scalar.cpp
   src/batch/stages_avx2.cpp
@@ -61,6 +62,8 @@ set_source_files_properties(src/batch/stages_avx512.cpp PROPERTIES
 # concern functions with internal linkage, which flatten inlines into each clone.
 set_source_files_properties(src/seed_lanes.cpp PROPERTIES COMPILE_OPTIONS
                             "-ffp-contract=off;-Wno-psabi")
+# The FMA peak probe must contract a * m + c into one instruction (its own targets name FMA).
+set_source_files_properties(src/fma_peak.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)

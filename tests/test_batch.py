@@ -132,6 +132,12 @@ def test_bench_batch_json_contract():
     assert report["us_per_tuple"] > 0
     assert report["tuples_per_second"] == pytest.approx(1e6 / report["us_per_tuple"])
     assert 0 < report["percent_of_peak"] < 100
+    # The peak is the FMA probe's on two threads, and the share is the kernels' flops against it.
+    flops = runtime.load().chain_info("R")["flops"]
+    assert report["peak_flops_per_second"] > 0
+    assert report["percent_of_peak"] == pytest.approx(
+        100 * flops * report["tuples_per_second"] / report["peak_flops_per_second"]
+    )
     assert report["threads"] == 2 and report["batch"] == 64
     assert report["recall"] == 1.0
 

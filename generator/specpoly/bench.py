@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
 import time
@@ -35,27 +36,47 @@ def clock_ghz() -> float:
     return 1.0
 
 
-def peak_flops(precision: str, threads: int) -> float:
-    """Peak floating-point operations per second of `threads` cores.
+def nominal_peak_flops(precision: str, threads: int) -> float:
+    """The data-sheet peak of `threads` cores, in floating-point operations per second.
 
     cores x FMA units x SIMD lanes of the widest vectors the runtime uses x 2 (an FMA is two
-    operations) x the clock.
+    operations) x the nominal clock.
     """
     lanes = runtime.load().batch_lanes(precision, "auto")
     return threads * FMA_UNITS * lanes * 2 * clock_ghz() * 1e9
 
 
-def throughput(chain: Chain, us_per_tuple: float, precision: str, threads: int) -> dict[str, float]:
-    """tuples_per_second and percent_of_peak of a rate.
+# Per call of the probe: best of PEAK_ROUNDS runs of about PEAK_SECONDS each.
+PEAK_SECONDS = 0.1
+PEAK_ROUNDS = 5
 
-    The peak share is the generated kernels' flops per tuple at that rate, against the peak of
-    the threads' cores.
+
+@functools.cache
+def peak_flops(precision: str, threads: int) -> float:
+    """The measured peak of `threads` cores, in floating-point operations per second.
+
+    `threads` threads at once run independent vector FMAs in the registers the batched stages
+    use (the runtime's `fma_peak`), so the figure includes what the nominal one leaves out: the
+    clock the cores actually hold under that load (above the nominal one where they boost), and
+    how much of the FMA pipes two threads get on this host. Measured once per process.
+    """
+    probe = runtime.load().fma_peak(precision, threads, PEAK_SECONDS, PEAK_ROUNDS)
+    return float(probe["flops_per_second"])
+
+
+def throughput(chain: Chain, us_per_tuple: float, precision: str, threads: int) -> dict[str, float]:
+    """tuples_per_second, percent_of_peak and peak_flops_per_second of a rate.
+
+    The peak share is the generated kernels' flops per tuple at that rate, against the measured
+    peak of as many threads (:func:`peak_flops`).
     """
     tps = 1e6 / us_per_tuple if us_per_tuple > 0 else 0.0
     flops = runtime.load().chain_info(str(chain))["flops"]
+    peak = peak_flops(precision, threads)
     return {
         "tuples_per_second": tps,
-        "percent_of_peak": 100.0 * flops * tps / peak_flops(precision, threads),
+        "percent_of_peak": 100.0 * flops * tps / peak,
+        "peak_flops_per_second": peak,
     }
 
 
@@ -635,13 +656,20 @@ def compare_markdown(
         "thread-µs per tuple (batched only). `speed-up` is against the "
         "scalar solver on one thread in the same precision. `% of peak` is the generated "
         "kernels' flops per tuple (the `flops` column above) at the row's rate, against the "
-        f"peak of its threads' cores: cores x {FMA_UNITS} FMA units (assumed: two, as on Intel "
-        f"Xeon Gold and Platinum and AMD EPYC Zen 2 and later) x SIMD lanes x 2 x {ghz:.2f} "
-        "GHz (`cpu MHz` of /proc/cpuinfo), i.e. "
-        f"{peak_flops('double', 1) / 1e9:.1f} GFLOP/s per core in double and "
-        f"{peak_flops('float', 1) / 1e9:.1f} in float. At 100% a tuple would cost only its "
-        "kernels' arithmetic; the rest is root isolation, polish, validation and packing, "
-        "which the op counts leave out.",
+        "measured peak of its threads: as many threads running independent vector FMAs at once, "
+        "in the registers the batched stages use (`fma_peak`, best of "
+        f"{PEAK_ROUNDS} runs of {PEAK_SECONDS:g} s): "
+        f"{peak_flops('double', 1) / 1e9:.1f} GFLOP/s on one core in double and "
+        f"{peak_flops('float', 1) / 1e9:.1f} in float, "
+        f"{peak_flops('double', 2) / 2e9:.1f} and {peak_flops('float', 2) / 2e9:.1f} per core "
+        "with two threads. The data sheet's figure, cores x "
+        f"{FMA_UNITS} FMA units (two, as on Intel Xeon Gold and Platinum and AMD EPYC Zen 2 and "
+        f"later) x SIMD lanes x 2 x {ghz:.2f} GHz (`cpu MHz` of /proc/cpuinfo), is "
+        f"{nominal_peak_flops('double', 1) / 1e9:.1f} and "
+        f"{nominal_peak_flops('float', 1) / 1e9:.1f}: the measured one differs by the clock the "
+        "cores hold under load and by the host. At 100% a tuple would cost only its kernels' "
+        "arithmetic; the rest is root isolation, polish, validation and packing, which the op "
+        "counts leave out.",
     ]
     for chain, rows in compare.items():
         header, body = compare_rows(rows)
@@ -660,9 +688,10 @@ def compare_markdown(
         "",
         f"Two single-threaded busy loops (one per process) run at {capacity[0]:.2f}x, "
         f"{capacity[1]:.2f}x and {capacity[2]:.2f}x the work per second of one on this machine "
-        "(three tries, measured when this file was written): the most two threads can gain "
-        "here, whatever the code. Its two logical cores share a host that is not idle, so the "
-        "2-thread rows are bounded by that, and noisy.",
+        "(three tries, measured when this file was written), and two threads of the FMA probe "
+        f"at {peak_flops('double', 2) / peak_flops('double', 1):.2f}x one in double: the most "
+        "two threads can gain here, whatever the code. Its two logical cores share a host that "
+        "is not idle, so the 2-thread rows are bounded by that, and noisy.",
         "",
         "### Against the targets",
         "",

@@ -13,6 +13,7 @@
 #include "specpoly/bench.hpp"
 #include "specpoly/bezout_lanes.hpp"
 #include "specpoly/chain_table.hpp"
+#include "specpoly/fma_peak.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/solver.hpp"
 
@@ -416,6 +417,23 @@ PYBIND11_MODULE(_specpoly, m) {
         return batch_lanes(parse_precision(precision), lanes);
       },
       py::arg("precision") = "double", py::arg("lanes") = "auto");
+
+  m.def(
+      "fma_peak",
+      [](const std::string& precision, int threads, double seconds, int rounds) {
+        const FmaPeak peak = measure_fma_peak(parse_precision(precision), threads, seconds, rounds);
+        py::dict out;
+        out["flops_per_second"] = peak.flops_per_second;
+        out["threads"] = peak.threads;
+        out["vector_bytes"] = peak.vector_bytes;
+        out["fused"] = peak.fused;
+        return out;
+      },
+      py::arg("precision") = "double", py::arg("threads") = 1, py::arg("seconds") = 0.05,
+      py::arg("rounds") = 3,
+      "The measured floating-point peak of `threads` threads (0: all cores) running independent "
+      "vector FMAs at once in the widest registers the batched stages use: flops_per_second "
+      "(all threads; an FMA counts two), threads, vector_bytes and whether the loop was fused.");
 
   m.def(
       "bench_batch",
