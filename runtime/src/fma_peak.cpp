@@ -56,8 +56,9 @@ __attribute__((flatten)) Scalar run_baseline(long n) {
 
 template <typename Scalar>
 Scalar run_loop(int bytes, long n) {
-  return bytes == 64 ? run_avx512<Scalar>(n) : bytes == 32 ? run_avx2<Scalar>(n)
-                                                           : run_baseline<Scalar>(n);
+  return bytes == 64   ? run_avx512<Scalar>(n)
+         : bytes == 32 ? run_avx2<Scalar>(n)
+                       : run_baseline<Scalar>(n);
 }
 
 // Seconds for `threads` threads to run the loop `n` times each, started together.
@@ -100,7 +101,8 @@ FmaPeak measure(int threads, double seconds, int rounds) {
   n = long(double(n) * seconds / std::max(1e-9, timed<Scalar>(peak.vector_bytes, 1, n)));
   n = std::max(n, 1L << 14);
   double best = 1e300;
-  for (int r = 0; r < rounds; ++r) best = std::min(best, timed<Scalar>(peak.vector_bytes, threads, n));
+  for (int r = 0; r < rounds; ++r)
+    best = std::min(best, timed<Scalar>(peak.vector_bytes, threads, n));
   peak.flops_per_second = double(threads) * double(n) * kChains * lanes * 2 / best;
   return peak;
 }
@@ -108,9 +110,11 @@ FmaPeak measure(int threads, double seconds, int rounds) {
 }  // namespace
 
 FmaPeak measure_fma_peak(Precision precision, int threads, double seconds, int rounds) {
-  if (threads < 0) throw std::invalid_argument("threads: must be >= 0, got " + std::to_string(threads));
+  if (threads < 0)
+    throw std::invalid_argument("threads: must be >= 0, got " + std::to_string(threads));
   if (!(seconds > 0)) throw std::invalid_argument("seconds: must be > 0");
-  if (rounds < 1) throw std::invalid_argument("rounds: must be >= 1, got " + std::to_string(rounds));
+  if (rounds < 1)
+    throw std::invalid_argument("rounds: must be >= 1, got " + std::to_string(rounds));
   if (threads == 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
   return precision == Precision::kFloat ? measure<float>(threads, seconds, rounds)
                                         : measure<double>(threads, seconds, rounds);

@@ -15,7 +15,6 @@ struct FmaPeak {
 
 // Best of `rounds` timings of `seconds` each (about) of the loop on `threads` threads (0: all
 // cores); throws std::invalid_argument for threads < 0, seconds <= 0 or rounds < 1.
-FmaPeak measure_fma_peak(Precision precision, int threads, double seconds = 0.05,
-                         int rounds = 3);
+FmaPeak measure_fma_peak(Precision precision, int threads, double seconds = 0.05, int rounds = 3);
 
 }  // namespace specpoly
