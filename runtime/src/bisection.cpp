@@ -443,8 +443,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
       rows.at(v, cu, rows.du);
       const int count = find_roots<Capacity::kSize>(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
+      Scalar closeness[Capacity::kSize + 1];
+      other[which]->relative_values(us, count, v, closeness);
       std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
-      for (int r = 0; r < count; ++r) ranked[r] = {other[which]->relative_value(us[r], v), us[r]};
+      for (int r = 0; r < count; ++r) ranked[r] = {closeness[r], us[r]};
       std::sort(ranked, ranked + count);
       const int kept = std::min(count, kSeedsPerRoot);
       for (int r = 0; r < kept; ++r) out[r] = ranked[r].second;

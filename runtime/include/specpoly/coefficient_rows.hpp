@@ -115,25 +115,35 @@ struct Rows {
     }
   }
 
-  // |f(u, v)| / sum |c u^i v^j|: how nearly (u, v) is a root, without derivatives (seed ranking).
-  Scalar relative_value(Scalar u, Scalar v) const {
+  // |f(u, v)| / sum |c u^i v^j| at (us[k], v) into out[k], k < n: how nearly each is a root,
+  // without derivatives (seed ranking). The rows' values at v are the same for every u, so they
+  // are evaluated once (a u-root of RRR's a is ranked on b's 57 rows of up to 57 terms each:
+  // that Horner pass per root had been 6% of an RRR tuple); each u then costs two Horner chains
+  // of du steps, with the bits of one evaluation per point.
+  void relative_values(const Scalar* us, int n, Scalar v, Scalar* out) const {
     using std::abs;
-    Scalar pv[Capacity::kVDegree + 1];
-    pv[0] = Scalar(1);
-    for (int j = 1; j <= dv; ++j) pv[j] = pv[j - 1] * v;
-    const Scalar au = abs(u), av = abs(v);
-    Scalar f = Scalar(0), size = Scalar(0);
+    if (n <= 0) return;
+    Scalar r[Capacity::kSize + 1], ra[Capacity::kSize + 1];
+    const Scalar av = abs(v);
     for (int i = du; i >= 0; --i) {
       const Scalar* row = c.data() + size_t(i) * (dv + 1);
-      Scalar r = Scalar(0), ra = Scalar(0);
+      Scalar value = Scalar(0), size = Scalar(0);
       for (int j = width[size_t(i)] - 1; j >= 0; --j) {
-        r = r * v + row[j];
-        ra = ra * av + abs(row[j]);
+        value = value * v + row[j];
+        size = size * av + abs(row[j]);
       }
-      f = f * u + r;
-      size = size * au + ra;
+      r[i] = value;
+      ra[i] = size;
     }
-    return size > Scalar(0) ? abs(f) / size : Scalar(0);
+    for (int k = 0; k < n; ++k) {
+      const Scalar u = us[k], au = abs(u);
+      Scalar f = Scalar(0), size = Scalar(0);
+      for (int i = du; i >= 0; --i) {
+        f = f * u + r[i];
+        size = size * au + ra[i];
+      }
+      out[k] = size > Scalar(0) ? abs(f) / size : Scalar(0);
+    }
   }
 
   // out[i] = coefficient of u^i at v, for i = 0 .. n (zero beyond du). Powers of v first, so the
