@@ -89,6 +89,18 @@ def test_bisection_chains_batch_tuple_by_tuple():
     assert [len(a["paths"]) for a in one] == [len(b["paths"]) for b in two]
 
 
+def test_small_batches_split_into_several_tasks_per_thread_answer_alike():
+    """20 RR tuples on two threads run as 7 tasks of 3 (load balance); the same bits as one."""
+    rng = np.random.default_rng(9)
+    arrays = as_batch([plant_chain(rng, "RR") for _ in range(20)])
+    rt = runtime.load()
+    one = rt.solve_batch("RR", *arrays, threads=1, arrays=True)
+    two = rt.solve_batch("RR", *arrays, threads=2, arrays=True)
+    assert one["offsets"][-1] >= 20
+    for key in ("offsets", "positions", "uv", "residual", "v_roots", "candidates"):
+        np.testing.assert_array_equal(one[key], two[key], err_msg=key)
+
+
 @pytest.mark.parametrize("chain", ["R", "T", "RR"])
 def test_numpy_answers_hold_the_same_paths_as_the_list(chain):
     # arrays=True is the flat output a renderer takes (no object per path); it must be the same

@@ -259,11 +259,17 @@ int concurrency(int threads) {
                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-// Tuples per task: `grain`, or fewer where a batch is smaller than a task per thread, which is
-// then split evenly instead (60 RRR tuples would otherwise be one task of 256).
+// Tasks per thread at least, where `grain` would give fewer: tuples differ in cost (an RRR
+// tuple's v-roots range over tens), and with one task per thread the slowest one sets the wall
+// time, while the threads take tasks as they finish.
+constexpr size_t kTasksPerThread = 4;
+
+// Tuples per task: `grain`, or fewer where a batch on several threads would have fewer than
+// kTasksPerThread tasks per thread (60 RRR tuples would otherwise be one task of 256).
 size_t task_grain(size_t n, int grain, int threads) {
   const size_t c = size_t(concurrency(threads));
-  return std::max<size_t>(1, std::min(size_t(std::max(1, grain)), (n + c - 1) / c));
+  const size_t tasks = c > 1 ? c * kTasksPerThread : 1;
+  return std::max<size_t>(1, std::min(size_t(std::max(1, grain)), (n + tasks - 1) / tasks));
 }
 
 // The arena of `threads` threads for this calling thread's batches, kept from call to call: one
