@@ -254,11 +254,6 @@ void collect_times(tbb::combinable<BatchTimes>& spent, BatchTimes* times) {
   spent.combine_each([&](const BatchTimes& t) { add_times(*times, t); });
 }
 
-int concurrency(int threads) {
-  return threads > 0 ? threads
-                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 // Tasks per thread at least, where `grain` would give fewer: tuples differ in cost (an RRR
 // tuple's v-roots range over tens), and with one task per thread the slowest one sets the wall
 // time, while the threads take tasks as they finish.
@@ -267,7 +262,7 @@ constexpr size_t kTasksPerThread = 4;
 // Tuples per task: `grain`, or fewer where a batch on several threads would have fewer than
 // kTasksPerThread tasks per thread (60 RRR tuples would otherwise be one task of 256).
 size_t task_grain(size_t n, int grain, int threads) {
-  const size_t c = size_t(concurrency(threads));
+  const size_t c = size_t(thread_count(threads));
   const size_t tasks = c > 1 ? c * kTasksPerThread : 1;
   return std::max<size_t>(1, std::min(size_t(std::max(1, grain)), (n + tasks - 1) / tasks));
 }
@@ -289,11 +284,11 @@ template <typename Body>
 void parallel_tasks(size_t n, size_t grain, int threads, const Body& body) {
   const size_t tasks = (n + grain - 1) / grain;
   auto run = [&](size_t t) { body(t, t * grain, std::min(n, (t + 1) * grain)); };
-  if (concurrency(threads) == 1 || tasks <= 1) {
+  if (thread_count(threads) == 1 || tasks <= 1) {
     for (size_t t = 0; t < tasks; ++t) run(t);
     return;
   }
-  arena_for(concurrency(threads)).execute([&] {
+  arena_for(thread_count(threads)).execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, tasks, 1),
         [&](const tbb::blocked_range<size_t>& r) {
@@ -506,6 +501,11 @@ std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision pre
 std::string batch_arch(const std::string& arch) {
   if (arch == "none") return arch;
   return arch == "auto" ? batch::best_arch() : batch::select_stages<double>(arch).arch;
+}
+
+int thread_count(int threads) {
+  return threads > 0 ? threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 int batch_lanes(Precision precision, const std::string& arch) {

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "specpoly/batch_solver.hpp"
 #include "vector_lanes.hpp"
 
 namespace specpoly {
@@ -21,22 +22,19 @@ constexpr int kChains = 12;
 
 template <typename Scalar, int kBytes>
 struct FmaLoop {
-  typedef Scalar V __attribute__((vector_size(kBytes)));
+  using V = typename vector_lanes::Lanes<Scalar, kBytes>::V;
+  static constexpr int kWidth = vector_lanes::Lanes<Scalar, kBytes>::kWidth;
   // `iterations` rounds of kChains FMAs; the sum keeps the compiler from dropping them.
   static Scalar run(long iterations) {
     V acc[kChains];
-    V m, c;
-    for (int k = 0; k < kBytes / int(sizeof(Scalar)); ++k) {
-      m[k] = Scalar(0.999999);
-      c[k] = Scalar(1e-6);
-    }
+    const V m = V{} + Scalar(0.999999), c = V{} + Scalar(1e-6);
     for (int j = 0; j < kChains; ++j)
-      for (int k = 0; k < kBytes / int(sizeof(Scalar)); ++k) acc[j][k] = Scalar(1 + j + k);
+      for (int k = 0; k < kWidth; ++k) acc[j][k] = Scalar(1 + j + k);
     for (long i = 0; i < iterations; ++i)
       for (int j = 0; j < kChains; ++j) acc[j] = acc[j] * m + c;
     Scalar sum(0);
     for (int j = 0; j < kChains; ++j)
-      for (int k = 0; k < kBytes / int(sizeof(Scalar)); ++k) sum += acc[j][k];
+      for (int k = 0; k < kWidth; ++k) sum += acc[j][k];
     return sum;
   }
 };
@@ -115,7 +113,7 @@ FmaPeak measure_fma_peak(Precision precision, int threads, double seconds, int r
   if (!(seconds > 0)) throw std::invalid_argument("seconds: must be > 0");
   if (rounds < 1)
     throw std::invalid_argument("rounds: must be >= 1, got " + std::to_string(rounds));
-  if (threads == 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = thread_count(threads);
   return precision == Precision::kFloat ? measure<float>(threads, seconds, rounds)
                                         : measure<double>(threads, seconds, rounds);
 }

@@ -60,4 +60,7 @@ std::vector<Result> solve_batch(const std::vector<Query>& queries, Precision pre
 std::string batch_arch(const std::string& arch = "auto");
 int batch_lanes(Precision precision, const std::string& arch = "auto");
 
+// Threads that a `threads` option means: itself, or all cores for 0.
+int thread_count(int threads);
+
 }  // namespace specpoly

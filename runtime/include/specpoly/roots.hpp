@@ -23,7 +23,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 
 namespace specpoly {
 
@@ -811,20 +810,12 @@ int find_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
       if (slot_row[s] != r) {
         Scalar* q = ring[s].data();
         Scalar sum(0);
-        if constexpr (std::is_floating_point<Scalar>::value) {
-          static constexpr detail::BinomialRows<MaxDegree, Scalar> kBinomial{};
-          const Scalar* binom = kBinomial.v[r];  // C(i + r, r)
-          for (int i = 0; i <= n - r; ++i) {
-            q[i] = p[i + r] * binom[i];
-            sum += abs(q[i]);
-          }
-        } else {
-          Scalar binom(1);  // C(i + r, r)
-          for (int i = 0; i <= n - r; ++i) {
-            q[i] = p[i + r] * binom;
-            sum += abs(q[i]);
-            binom = binom * Scalar(i + r + 1) / Scalar(i + 1);
-          }
+        // Constant-initialised where Scalar is a literal type (float, double).
+        static const detail::BinomialRows<MaxDegree, Scalar> kBinomial{};
+        const Scalar* binom = kBinomial.v[r];  // C(i + r, r)
+        for (int i = 0; i <= n - r; ++i) {
+          q[i] = p[i + r] * binom[i];
+          sum += abs(q[i]);
         }
         if (r > n) q[0] = Scalar(0);
         slot_row[s] = r;
