@@ -385,11 +385,6 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     struct Polished {
       Scalar u0, w0, u, w, f[2], size[2], g[4];
     };
-    auto polish_one = [&](Scalar u, Scalar w) {
-      Polished p{u, w, u, w, {}, {}, {}};
-      newton_polish(fa, fb, seed_steps, p.u, p.w, p.f, p.size, p.g);
-      return p;
-    };
     auto try_seed = [&](const Polished& p, bool sibling = false) {
       const Scalar u0 = p.u0, w0 = p.w0;
       Scalar u = p.u, w = p.w;
@@ -493,6 +488,16 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
     // R's roots come in close clusters around one common root (double roots, rounding), and
     // the cluster's first member answered for it. A tried root that is no path does not settle
     // its v: another common root may share it (seen on RRR, where the b seeds then find it).
+    //
+    // Whether a root is settled depends only on its own a-seeds (a seed that repeats another's
+    // root settles it as a path does), so every root's a-seeds are tried first, and then the
+    // b-seeds of all the roots they left unsettled are polished together in SIMD lanes: RRR's
+    // tens of v-roots fill the lanes, where one root's one or two b-seeds left them idle (RR
+    // 36.4 -> 37.8 us when polished root by root). The paths are the same; when two seeds reach
+    // one root, which of them is tried first can move its bits by rounding.
+    thread_local std::vector<std::pair<Scalar, Scalar>> b_seeds;
+    thread_local std::vector<Polished> second_seeds;
+    b_seeds.clear();
     for (size_t root = 0; root < roots.size(); ++root) {
       bool settled = false;
       for (int k = first_begin[root]; k < first_begin[root + 1]; ++k) {
@@ -502,10 +507,10 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       if (settled || fb.du < 1) continue;
       Scalar us[kSeedsPerRoot];
       const int kept = seeds_of(1, roots[root], us);
-      // One by one: in lanes, one or two seeds left the rest idle and took longer (RR 36.4 ->
-      // 37.8 us).
-      for (int r = 0; r < kept; ++r) try_seed(polish_one(us[r], roots[root]));
+      for (int r = 0; r < kept; ++r) b_seeds.emplace_back(us[r], roots[root]);
     }
+    polish_all(b_seeds, second_seeds);
+    for (const Polished& p : second_seeds) try_seed(p);
     // The siblings' polishes do not depend on one another's outcomes: all of them up front, then
     // tried in order.
     polish_all(siblings, sibling_seeds);
