@@ -21,68 +21,71 @@ struct SeedLanes {
     vector_lanes::Lanes<Scalar, kBytes>::clear_sign(x);
     return x;
   }
-  static bool all(I m) {
-    for (int l = 0; l < kWidth; ++l)
-      if (!m[l]) return false;
-    return true;
-  }
-
   static void evaluate(const Rows<Scalar>& p, V u, V v, V& f, V& fu, V& fv, V& size) {
     p.evaluate_at(
         u, v, f, fu, fv, size, [](Scalar x) { return splat(x); }, [](V x) { return abs(x); });
   }
 
-  // newton_polish in every lane: a lane that stops keeps the values of its last evaluation.
-  static void polish(const Rows<Scalar>& a, const Rows<Scalar>& b, int steps, V& u, V& v, V& f0,
-                     V& f1, V& s0, V& s1, V& au, V& av, V& bu, V& bv) {
+  // newton_polish of every seed, the lanes fed as a queue: a lane whose seed has stopped (or
+  // taken its `steps` steps) writes it out and takes the next seed, whose first evaluation is
+  // the same call as the other lanes' next one. Seeds differ widely in how many steps they take
+  // (a b-seed far from any root wanders until its residual stops falling), and lanes that waited
+  // for the slowest seed of their batch were idle most of the polish. Each seed's operations
+  // are newton_polish's in its order, whichever lane takes it and whatever runs beside it.
+  static void run(const Rows<Scalar>& a, const Rows<Scalar>& b, int steps, int count, Scalar* u,
+                  Scalar* v, Scalar* f, Scalar* size, Scalar* g) {
+    if (count <= 0) return;
     const V rounding = splat(Scalar(16) * std::numeric_limits<Scalar>::epsilon());
-    evaluate(a, u, v, f0, au, av, s0);
-    evaluate(b, u, v, f1, bu, bv, s1);
-    V last = splat(std::numeric_limits<Scalar>::infinity());
-    I stopped = I{};
-    for (int step = 0; step < steps; ++step) {
-      I stop = (abs(f0) <= rounding * s0) & (abs(f1) <= rounding * s1);
+    const V infinity = splat(std::numeric_limits<Scalar>::infinity());
+    int seed[kWidth];  // the lane's seed, or -1 once the queue is empty
+    int next = 0;
+    V uu, vv;
+    for (int l = 0; l < kWidth; ++l) {
+      seed[l] = next < count ? next++ : -1;
+      uu[l] = u[seed[l] >= 0 ? seed[l] : count - 1];
+      vv[l] = v[seed[l] >= 0 ? seed[l] : count - 1];
+    }
+    V f0, f1, s0, s1, au, av, bu, bv, last = infinity;
+    I taken = I{};  // steps each lane's seed has taken
+    evaluate(a, uu, vv, f0, au, av, s0);
+    evaluate(b, uu, vv, f1, bu, bv, s1);
+    for (;;) {
+      // newton_polish's tests at step `taken`: a stopped lane keeps its last evaluation.
+      I stop = (taken >= steps) | ((abs(f0) <= rounding * s0) & (abs(f1) <= rounding * s1));
       const V residual = abs(f0) / s0 + abs(f1) / s1;
-      if (step >= 2) stop |= ~(residual < splat(Scalar(0.75)) * last);
-      last = (stopped | stop) ? last : residual;
+      stop |= (taken >= 2) & ~(residual < splat(Scalar(0.75)) * last);
+      last = residual;
       const V j = au * bv - av * bu;
       stop |= ~(abs(j) > 0);
       const V du = (f0 * bv - f1 * av) / j, dv = (f1 * au - f0 * bu) / j;
       stop |= ~(abs(du) < splat(Scalar(0.25))) | ~(abs(dv) < splat(Scalar(0.25)));
-      stopped |= stop;
-      if (all(stopped)) break;
-      u = stopped ? u : u - du;
-      v = stopped ? v : v - dv;
-      V nf0, nf1, ns0, ns1, nau, nav, nbu, nbv;
-      evaluate(a, u, v, nf0, nau, nav, ns0);
-      evaluate(b, u, v, nf1, nbu, nbv, ns1);
-      f0 = stopped ? f0 : nf0, f1 = stopped ? f1 : nf1;
-      s0 = stopped ? s0 : ns0, s1 = stopped ? s1 : ns1;
-      au = stopped ? au : nau, av = stopped ? av : nav;
-      bu = stopped ? bu : nbu, bv = stopped ? bv : nbv;
-    }
-  }
-
-  static void run(const Rows<Scalar>& a, const Rows<Scalar>& b, int steps, int count, Scalar* u,
-                  Scalar* v, Scalar* f, Scalar* size, Scalar* g) {
-    for (int start = 0; start < count; start += kWidth) {
-      // Lanes past the last seed repeat it: valid data whose answers are dropped.
-      V uu, vv;
+      bool busy = false;
       for (int l = 0; l < kWidth; ++l) {
-        const int k = std::min(start + l, count - 1);
-        uu[l] = u[k];
-        vv[l] = v[k];
-      }
-      V f0, f1, s0, s1, au, av, bu, bv;
-      polish(a, b, steps, uu, vv, f0, f1, s0, s1, au, av, bu, bv);
-      for (int l = 0; l < kWidth && start + l < count; ++l) {
-        const int k = start + l;
+        if (seed[l] < 0 || !stop[l]) {
+          busy |= seed[l] >= 0;
+          continue;
+        }
+        const int k = seed[l];
         u[k] = uu[l];
         v[k] = vv[l];
         f[2 * k] = f0[l], f[2 * k + 1] = f1[l];
         size[2 * k] = s0[l], size[2 * k + 1] = s1[l];
         g[4 * k] = au[l], g[4 * k + 1] = av[l], g[4 * k + 2] = bu[l], g[4 * k + 3] = bv[l];
+        seed[l] = next < count ? next++ : -1;
+        if (seed[l] < 0) continue;
+        busy = true;
+        uu[l] = u[seed[l]];
+        vv[l] = v[seed[l]];
+        last[l] = infinity[l];
+        taken[l] = 0;
       }
+      if (!busy) break;
+      // The lanes that go on step; the lanes that took a new seed evaluate it where it is.
+      uu = stop ? uu : uu - du;
+      vv = stop ? vv : vv - dv;
+      taken = stop ? taken : taken + 1;
+      evaluate(a, uu, vv, f0, au, av, s0);
+      evaluate(b, uu, vv, f1, bu, bv, s1);
     }
   }
 };
