@@ -35,7 +35,7 @@ namespace {
 using batch::LaneBlock;
 using batch::LaneStages;
 
-constexpr int kChunk = 32;
+constexpr int kChunk = batch::kChunkTuples;
 
 using Clock = std::chrono::steady_clock;
 
@@ -112,7 +112,9 @@ class ChunkSolver {
       for (int r = 0; r < s.v_count; ++r) blk.roots[lane][r] = s.v_roots[r];
     }
     lap(w.times.roots);
-    for (int g = 0; g < groups; ++g) stages_.candidates(chain_, *w.groups[g]);
+    LaneBlock<Scalar>* chunk[kChunk];
+    for (int g = 0; g < groups; ++g) chunk[g] = w.groups[g].get();
+    stages_.candidates(chain_, chunk, groups);
     for (int i = 0; i < count; ++i) {
       TupleState<Scalar>& s = w.states[i];
       const Route taken = finish(*w.phases[i], s, *w.groups[i / lanes], i % lanes, w.siblings);

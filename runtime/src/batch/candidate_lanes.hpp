@@ -2,13 +2,14 @@
 // of det R(v), and the Newton polish of each (u, v) on (a, b). These were half of a batched R or
 // T tuple when they ran per tuple (Phases::validate).
 //
-// Lanes here are candidates, not tuples: the (tuple, v-root) pairs of a lane group, and then
-// their (u, v) seeds, are packed densely into batches, so that a tuple with four roots does not
-// leave the other lanes idle. Each lane repeats the scalar path's operations in its order
-// (find_roots' closed-form quadratic, Bivariate::evaluate, newton_polish), so a candidate's bits
-// do not depend on its neighbours. What the scalar path treats specially is not repeated: a
-// tuple where a u-polynomial is rounding noise, or a u-root may sit at an interval end or be a
-// tangency, is flagged kLaneValidateScalar, and Phases::validate takes the whole tuple.
+// Lanes here are candidates, not tuples: the (tuple, v-root) pairs of all the lane groups of a
+// chunk, and then their (u, v) seeds, are packed densely into batches, so that a tuple with four
+// roots does not leave the other lanes idle, nor does a group whose last batch is part full. Each
+// lane repeats the scalar path's operations in its order (find_roots' closed-form quadratic,
+// Bivariate::evaluate, newton_polish), so a candidate's bits do not depend on its neighbours. What
+// the scalar path treats specially is not repeated: a tuple where a u-polynomial is rounding noise,
+// or a u-root may sit at an interval end or be a tangency, is flagged kLaneValidateScalar, and
+// Phases::validate takes the whole tuple.
 #pragma once
 
 #include <algorithm>
@@ -42,7 +43,7 @@ struct CandidateLanes {
   static constexpr int kDvB = max_exponent<K::kTermsB>(K::kExpB, 1);
   // The scalar path takes u from a when its u-degree is the lower one; quadratic is closed form.
   static constexpr bool kQuadraticA = kDuA == 2 && kDuA <= kDuB;
-  static constexpr int kMaxSlots = kW * K::kDetDegree;
+  static constexpr int kMaxSlots = kChunkTuples * K::kDetDegree;
 
   // One of the two polynomials with its exponents as constants, so that the term loops below
   // unroll into straight-line code on registers (a runtime-indexed row would live in memory).
@@ -103,81 +104,127 @@ struct CandidateLanes {
     }
   }
 
-  // Values k of the tuples in lanes `lane[0..kW)` of an SoA array with `lanes` tuples per row.
-  static B gather(const S* soa, int k, int lanes, const int* lane) {
-    return L::gather_row(soa + k * lanes, lanes, lane);
-  }
+  // Tuple t of a chunk is lane t % kMaxLanes of its group t / kMaxLanes.
+  static LaneBlock<S>& group(LaneBlock<S>* const* groups, int t) { return *groups[t / kMaxLanes]; }
+
+  // Values k of an SoA array of the groups (`row` picks it: a, b or geometry) for the tuples
+  // t[0..width) of a batch of lane type X, set up once per batch: where the tuples share one
+  // group, its row is read as a lane group's (in registers on AVX-512), else lane by lane.
+  template <typename X>
+  struct Gather {
+    using LX = simd::Lanes<X>;
+    using SX = typename LX::Scalar;
+    static constexpr int kWX = LX::kSize;
+    const SX* first;    // the group's array, when the tuples share one
+    const SX* at[kWX];  // each tuple's value 0
+    int lane[kWX];
+    int lanes;
+    bool one_group = true;
+    template <typename Row>
+    Gather(LaneBlock<S>* const* groups, Row row, const int* t) {
+      const int g0 = t[0] / kMaxLanes;
+      lanes = groups[g0]->lanes;
+      first = row(*groups[g0]);
+      for (int i = 0; i < kWX; ++i) {
+        one_group &= t[i] / kMaxLanes == g0;
+        lane[i] = t[i] % kMaxLanes;
+        at[i] = row(group(groups, t[i])) + lane[i];
+      }
+    }
+    X operator()(int k) const {
+      if (one_group) return LX::gather_row(first + k * lanes, lanes, lane);
+      alignas(64) SX tmp[kWX];
+      for (int i = 0; i < kWX; ++i) tmp[i] = at[i][k * lanes];
+      return LX::load(tmp);
+    }
+  };
+  static const S* row_a(const LaneBlock<S>& g) { return g.a; }
+  static const S* row_b(const LaneBlock<S>& g) { return g.b; }
+  static const double* row_geometry(const LaneBlock<S>& g) { return g.geometry; }
 
   static B load(const S* p) { return L::load(p); }
 
-  static void candidates(LaneBlock<S>& blk) {
-    for (int l = 0; l < blk.lanes; ++l) blk.cand_count[l] = 0;
+  // The candidate stage of the `count` lane groups of a chunk, its batches packed across them.
+  static void candidates(LaneBlock<S>* const* groups, int count) {
+    const LaneBlock<S>& first = *groups[0];  // every group of a chunk has the same settings
+    for (int g = 0; g < count; ++g)
+      for (int l = 0; l < groups[g]->lanes; ++l) groups[g]->cand_count[l] = 0;
     if constexpr (!kQuadraticA) {
-      for (int l = 0; l < blk.lanes; ++l) blk.flags[l] |= kLaneValidateScalar;
+      for (int g = 0; g < count; ++g)
+        for (int l = 0; l < groups[g]->lanes; ++l) groups[g]->flags[l] |= kLaneValidateScalar;
     } else {
-      // (tuple lane, v) for every root of every lane that validation would see, in its order.
+      // (tuple, v) for every root of every tuple that validation would see, in its order.
       alignas(64) S slot_v[kMaxSlots + kW];
-      int slot_lane[kMaxSlots + kW];
+      int slot_tuple[kMaxSlots + kW];
       int slots = 0;
-      for (int l = 0; l < blk.lanes; ++l) {
-        if (blk.flags[l] & (kLaneReduced | kLaneDegenerate)) continue;
-        for (int r = 0; r < blk.root_count[l]; ++r) {
-          slot_lane[slots] = l;
-          slot_v[slots++] = blk.roots[l][r];
+      for (int g = 0; g < count; ++g) {
+        const LaneBlock<S>& blk = *groups[g];
+        for (int l = 0; l < blk.lanes; ++l) {
+          if (blk.flags[l] & (kLaneReduced | kLaneDegenerate)) continue;
+          for (int r = 0; r < blk.root_count[l]; ++r) {
+            slot_tuple[slots] = g * kMaxLanes + l;
+            slot_v[slots++] = blk.roots[l][r];
+          }
         }
       }
+      if (slots == 0) return;
       Seeds seeds;
       for (int base = 0; base < slots; base += kW) {
         // Lanes past the last slot repeat it: valid data whose answers are dropped.
         for (int i = slots; i < base + kW; ++i) {
-          slot_lane[i] = slot_lane[slots - 1];
+          slot_tuple[i] = slot_tuple[slots - 1];
           slot_v[i] = slot_v[slots - 1];
         }
         alignas(64) S r0[kW], r1[kW];
         alignas(64) bool has0[kW], has1[kW], special[kW];
-        u_roots(blk, slot_lane + base, load(slot_v + base), r0, r1, has0, has1, special);
+        u_roots(groups, first, slot_tuple + base, load(slot_v + base), r0, r1, has0, has1, special);
         for (int i = 0; i < kW && base + i < slots; ++i) {
-          const int l = slot_lane[base + i];
+          const int t = slot_tuple[base + i];
+          LaneBlock<S>& blk = group(groups, t);
+          const int l = t % kMaxLanes;
           if (special[i]) {
             blk.flags[l] |= kLaneValidateScalar;
             continue;
           }
           for (int k = 0; k < 2; ++k)
             if (k == 0 ? has0[i] : has1[i])
-              seeds.add(l, blk.cand_count[l]++, k == 0 ? r0[i] : r1[i], slot_v[base + i]);
+              seeds.add(t, blk.cand_count[l]++, k == 0 ? r0[i] : r1[i], slot_v[base + i]);
         }
       }
       // add_candidate's two polishes: the default steps, then more for a candidate left near a
       // root but unconverged (a near-double root, where Newton only halves the error per step).
       Seeds retry;
-      polish_all(blk, seeds, blk.newton_steps, &retry);
-      polish_all(blk, retry, kMorePolishSteps, nullptr);
-      check_all(blk);
+      polish_all(groups, seeds, first.newton_steps, &retry);
+      polish_all(groups, retry, kMorePolishSteps, nullptr);
+      check_all(groups, count);
     }
   }
 
   // The physics check of every converged candidate, in double lanes of this architecture.
-  static void check_all(LaneBlock<S>& blk) {
+  static void check_all(LaneBlock<S>* const* groups, int count) {
     using D = typename simd::DoubleLanes<B>::type;
     using LD = simd::Lanes<D>;
     constexpr int kWD = LD::kSize;
-    int lane[kMaxLanes * kMaxCandidates + kWD], slot[kMaxLanes * kMaxCandidates + kWD];
+    const LaneBlock<S>& blk = *groups[0];  // the settings
+    int tuple[kChunkTuples * kMaxCandidates + kWD], slot[kChunkTuples * kMaxCandidates + kWD];
     int n = 0;
-    for (int l = 0; l < blk.lanes; ++l)
-      for (int c = 0; c < blk.cand_count[l]; ++c)
-        if (blk.cand_ok[l][c]) lane[n] = l, slot[n++] = c;
+    for (int g = 0; g < count; ++g)
+      for (int l = 0; l < groups[g]->lanes; ++l)
+        for (int c = 0; c < groups[g]->cand_count[l]; ++c)
+          if (groups[g]->cand_ok[l][c]) tuple[n] = g * kMaxLanes + l, slot[n++] = c;
     for (int base = 0; base < n; base += kWD) {
       alignas(64) double u[kWD], v[kWD];
-      alignas(64) int index[kWD];
+      int index[kWD];
       for (int i = 0; i < kWD; ++i) {
         const int k = std::min(base + i, n - 1);
-        index[i] = lane[k];
-        u[i] = double(blk.cand_u[lane[k]][slot[k]]);
-        v[i] = double(blk.cand_v[lane[k]][slot[k]]);
+        index[i] = tuple[k];
+        const LaneBlock<S>& own = group(groups, tuple[k]);
+        u[i] = double(own.cand_u[tuple[k] % kMaxLanes][slot[k]]);
+        v[i] = double(own.cand_v[tuple[k] % kMaxLanes][slot[k]]);
       }
       D geo[kGeometry];
-      for (int g = 0; g < kGeometry; ++g)
-        geo[g] = LD::gather_row(blk.geometry + g * blk.lanes, blk.lanes, index);
+      const Gather<D> geometry(groups, row_geometry, index);
+      for (int g = 0; g < kGeometry; ++g) geo[g] = geometry(g);
       auto vec = [&](int g) { return Vec3<D>{geo[g], geo[g + 1], geo[g + 2]}; };
       const D du = LD::load(u), dv = LD::load(v);
       const D tol(blk.inside_tolerance);
@@ -196,56 +243,57 @@ struct CandidateLanes {
       LD::store(x.y, px[1]);
       LD::store(x.z, px[2]);
       for (int i = 0; i < kWD && base + i < n; ++i) {
-        const int l = lane[base + i], c = slot[base + i];
-        blk.cand_valid[l][c] = valid[i];
-        blk.cand_residual[l][c] = residual[i];
-        blk.cand_x[l][c] = Vec3<double>{px[0][i], px[1][i], px[2][i]};
+        LaneBlock<S>& own = group(groups, tuple[base + i]);
+        const int l = tuple[base + i] % kMaxLanes, c = slot[base + i];
+        own.cand_valid[l][c] = valid[i];
+        own.cand_residual[l][c] = residual[i];
+        own.cand_x[l][c] = Vec3<double>{px[0][i], px[1][i], px[2][i]};
       }
     }
   }
 
-  // Seeds of the polish: tuple lane, position in its candidate list, and (u, v).
+  // Seeds of the polish: tuple (of the chunk), position in its candidate list, and (u, v).
   struct Seeds {
     int count = 0;
-    int lane[2 * kMaxSlots + kW], slot[2 * kMaxSlots + kW];
+    int tuple[2 * kMaxSlots + kW], slot[2 * kMaxSlots + kW];
     alignas(64) S u[2 * kMaxSlots + kW], v[2 * kMaxSlots + kW];
-    void add(int l, int position, S su, S sv) {
-      lane[count] = l;
+    void add(int t, int position, S su, S sv) {
+      tuple[count] = t;
       slot[count] = position;
       u[count] = su;
       v[count++] = sv;
     }
   };
 
-  static void polish_all(LaneBlock<S>& blk, Seeds& seeds, int steps, Seeds* retry) {
+  static void polish_all(LaneBlock<S>* const* groups, Seeds& seeds, int steps, Seeds* retry) {
     const int n = seeds.count;
     for (int base = 0; base < n; base += kW) {
       for (int i = n; i < base + kW; ++i) {
-        seeds.lane[i] = seeds.lane[n - 1];
+        seeds.tuple[i] = seeds.tuple[n - 1];
         seeds.slot[i] = seeds.slot[n - 1];
         seeds.u[i] = seeds.u[n - 1];
         seeds.v[i] = seeds.v[n - 1];
       }
-      polish(blk, seeds.lane + base, seeds.slot + base, load(seeds.u + base), load(seeds.v + base),
-             std::min(kW, n - base), steps, retry);
+      polish(groups, seeds.tuple + base, seeds.slot + base, load(seeds.u + base),
+             load(seeds.v + base), std::min(kW, n - base), steps, retry);
     }
   }
 
   // find_roots(a(., v), 2, -w, 1 - v + w), w the seed window, where its outcome is clear-cut;
   // `special` where the scalar path may differ (its root-at-boundary, tangency and degree-drop
   // rules).
-  static void u_roots(const LaneBlock<S>& blk, const int* lane, B v, S* r0_out, S* r1_out,
-                      bool* has0_out, bool* has1_out, bool* special_out) {
+  static void u_roots(LaneBlock<S>* const* groups, const LaneBlock<S>& blk, const int* tuple, B v,
+                      S* r0_out, S* r1_out, bool* has0_out, bool* has1_out, bool* special_out) {
     constexpr S eps = std::numeric_limits<S>::epsilon();
     const B zero(S(0)), one(S(1)), two(S(2)), half(S(0.5));
     B c[3] = {zero, zero, zero};
     {
+      const Gather<B> coefficient(groups, row_a, tuple);
       B pv[kDvA + 1];
       pv[0] = one;
       for (int j = 1; j <= kDvA; ++j) pv[j] = pv[j - 1] * v;
       for (int k = 0; k < K::kTermsA; ++k)
-        c[K::kExpA[k][0]] =
-            c[K::kExpA[k][0]] + gather(blk.a, k, blk.lanes, lane) * pv[K::kExpA[k][1]];
+        c[K::kExpA[k][0]] = c[K::kExpA[k][0]] + coefficient(k) * pv[K::kExpA[k][1]];
     }
     const B noise(S(64) * eps);
     B cmax = L::max(L::max(L::abs(c[0]), L::abs(c[1])), L::abs(c[2]));
@@ -308,13 +356,14 @@ struct CandidateLanes {
 
   // newton_polish(a, b, steps, u, v) and add_candidate's convergence tests: each candidate's
   // outcome goes to its slot; one near a root but unconverged goes to retry (when given).
-  static void polish(LaneBlock<S>& blk, const int* lane, const int* slot, B u, B v, int count,
-                     int steps, Seeds* retry) {
+  static void polish(LaneBlock<S>* const* groups, const int* tuple, const int* slot, B u, B v,
+                     int count, int steps, Seeds* retry) {
     constexpr S eps = std::numeric_limits<S>::epsilon();
     const B zero(S(0));
     B ca[K::kTermsA], cb[K::kTermsB];
-    for (int k = 0; k < K::kTermsA; ++k) ca[k] = gather(blk.a, k, blk.lanes, lane);
-    for (int k = 0; k < K::kTermsB; ++k) cb[k] = gather(blk.b, k, blk.lanes, lane);
+    const Gather<B> coefficient_a(groups, row_a, tuple), coefficient_b(groups, row_b, tuple);
+    for (int k = 0; k < K::kTermsA; ++k) ca[k] = coefficient_a(k);
+    for (int k = 0; k < K::kTermsB; ++k) cb[k] = coefficient_b(k);
     B f0, f1, au, av, bu, bv, s0, s1;
     evaluate<PolyA>(ca, u, v, f0, au, av, s0);
     evaluate<PolyB>(cb, u, v, f1, bu, bv, s1);
@@ -342,7 +391,7 @@ struct CandidateLanes {
       bu = L::select(stopped, bu, nbu), bv = L::select(stopped, bv, nbv);
       s0 = L::select(stopped, s0, ns0), s1 = L::select(stopped, s1, ns1);
     }
-    const B tolerance(blk.candidate_tolerance), noise(S(64) * eps);
+    const B tolerance(groups[0]->candidate_tolerance), noise(S(64) * eps);
     const M converged =
         L::abs(f0) <= tolerance * (s0 + noise) && L::abs(f1) <= tolerance * (s1 + noise);
     // add_candidate polishes these further: the scalar validation's case.
@@ -358,9 +407,10 @@ struct CandidateLanes {
     L::store_mask(converged, conv);
     L::store_mask(!converged && near, more);
     for (int i = 0; i < count; ++i) {
-      const int l = lane[i], n = slot[i];
+      LaneBlock<S>& blk = group(groups, tuple[i]);
+      const int l = tuple[i] % kMaxLanes, n = slot[i];
       blk.cand_ok[l][n] = conv[i];
-      if (more[i] && retry) retry->add(l, n, us[i], vs[i]);
+      if (more[i] && retry) retry->add(tuple[i], n, us[i], vs[i]);
       if (!conv[i]) continue;
       blk.cand_u[l][n] = us[i];
       blk.cand_v[l][n] = vs[i];

@@ -157,35 +157,48 @@ struct ExpandLanes {
 
 SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CHAIN)
 
-enum Stage { kPack, kCoefficients, kBezout, kDeterminant, kRoots, kCandidates };
+enum Stage { kPack, kCoefficients, kBezout, kDeterminant, kRoots };
 
 // One dispatch case per chain with unrolled kernels; the others never reach the batched stages.
-#define SPECPOLY_LANE_CASE(C)                              \
-  if (chain == index) {                                    \
-    if constexpr (LaneChain_##C::kExpand) {                \
-      using E = ExpandLanes<B, LaneChain_##C>;             \
-      if constexpr (kStage == kPack) {                     \
-        PackLanes<B, LaneChain_##C>::pack(blk);            \
-      } else if constexpr (kStage == kCoefficients) {      \
-        E::coefficients(blk);                              \
-      } else if constexpr (kStage == kBezout) {            \
-        E::bezout(blk);                                    \
-      } else if constexpr (kStage == kDeterminant) {       \
-        E::determinant(blk);                               \
-      } else if constexpr (kStage == kRoots) {             \
-        E::roots(blk);                                     \
-      } else {                                             \
-        CandidateLanes<B, LaneChain_##C>::candidates(blk); \
-      }                                                    \
-    }                                                      \
-    return;                                                \
-  }                                                        \
+#define SPECPOLY_LANE_CASE(C)                         \
+  if (chain == index) {                               \
+    if constexpr (LaneChain_##C::kExpand) {           \
+      using E = ExpandLanes<B, LaneChain_##C>;        \
+      if constexpr (kStage == kPack) {                \
+        PackLanes<B, LaneChain_##C>::pack(blk);       \
+      } else if constexpr (kStage == kCoefficients) { \
+        E::coefficients(blk);                         \
+      } else if constexpr (kStage == kBezout) {       \
+        E::bezout(blk);                               \
+      } else if constexpr (kStage == kDeterminant) {  \
+        E::determinant(blk);                          \
+      } else {                                        \
+        E::roots(blk);                                \
+      }                                               \
+    }                                                 \
+    return;                                           \
+  }                                                   \
   ++index;
 
 template <typename B, int kStage>
 void run_stage(int chain, LaneBlock<typename simd::Lanes<B>::Scalar>& blk) {
   int index = 0;
   SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_LANE_CASE)
+}
+
+#define SPECPOLY_CANDIDATE_CASE(C)                                 \
+  if (chain == index) {                                            \
+    if constexpr (LaneChain_##C::kExpand)                          \
+      CandidateLanes<B, LaneChain_##C>::candidates(groups, count); \
+    return;                                                        \
+  }                                                                \
+  ++index;
+
+template <typename B>
+void run_candidates(int chain, LaneBlock<typename simd::Lanes<B>::Scalar>* const* groups,
+                    int count) {
+  int index = 0;
+  SPECPOLY_FOR_EACH_CHAIN(SPECPOLY_CANDIDATE_CASE)
 }
 
 // Multi-vertex chains: the bisection solver's systems.
@@ -216,7 +229,7 @@ LaneStages<typename simd::Lanes<B>::Scalar> make_stages(const char* arch) {
           &run_stage<B, kBezout>,
           &run_stage<B, kDeterminant>,
           &run_stage<B, kRoots>,
-          &run_stage<B, kCandidates>,
+          &run_candidates<B>,
           &run_systems<B>};
 }
 

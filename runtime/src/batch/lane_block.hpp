@@ -14,6 +14,8 @@
 namespace specpoly::batch {
 
 inline constexpr int kMaxLanes = 16;  // AVX-512 floats
+// Tuples per pass of the stages over a thread's lane groups (a chunk).
+inline constexpr int kChunkTuples = 32;
 
 // Per-lane outcome of the batched stages.
 enum LaneFlag : unsigned char {
@@ -94,7 +96,9 @@ struct LaneStages {
   void (*bezout)(int chain, LaneBlock<Scalar>& block);
   void (*determinant)(int chain, LaneBlock<Scalar>& block);
   void (*roots)(int chain, LaneBlock<Scalar>& block);
-  void (*candidates)(int chain, LaneBlock<Scalar>& block);
+  // The candidate stage takes a chunk's `count` groups at once: it packs their candidates into
+  // its batches.
+  void (*candidates)(int chain, LaneBlock<Scalar>* const* groups, int count);
   // The coefficient kernels of up to `lanes` systems of one multi-vertex chain (the bisection
   // solver's), inputs and outputs one system after another in the scalar kernels' layout, the
   // same bits as those kernels; false for one-vertex chains.
