@@ -146,7 +146,6 @@ struct CandidateLanes {
 
   // The candidate stage of the `count` lane groups of a chunk, its batches packed across them.
   static void candidates(LaneBlock<S>* const* groups, int count) {
-    const LaneBlock<S>& first = *groups[0];  // every group of a chunk has the same settings
     for (int g = 0; g < count; ++g)
       for (int l = 0; l < groups[g]->lanes; ++l) groups[g]->cand_count[l] = 0;
     if constexpr (!kQuadraticA) {
@@ -177,7 +176,7 @@ struct CandidateLanes {
         }
         alignas(64) S r0[kW], r1[kW];
         alignas(64) bool has0[kW], has1[kW], special[kW];
-        u_roots(groups, first, slot_tuple + base, load(slot_v + base), r0, r1, has0, has1, special);
+        u_roots(groups, slot_tuple + base, load(slot_v + base), r0, r1, has0, has1, special);
         for (int i = 0; i < kW && base + i < slots; ++i) {
           const int t = slot_tuple[base + i];
           LaneBlock<S>& blk = group(groups, t);
@@ -194,7 +193,7 @@ struct CandidateLanes {
       // add_candidate's two polishes: the default steps, then more for a candidate left near a
       // root but unconverged (a near-double root, where Newton only halves the error per step).
       Seeds retry;
-      polish_all(groups, seeds, first.newton_steps, &retry);
+      polish_all(groups, seeds, groups[0]->newton_steps, &retry);
       polish_all(groups, retry, kMorePolishSteps, nullptr);
       check_all(groups, count);
     }
@@ -205,7 +204,7 @@ struct CandidateLanes {
     using D = typename simd::DoubleLanes<B>::type;
     using LD = simd::Lanes<D>;
     constexpr int kWD = LD::kSize;
-    const LaneBlock<S>& blk = *groups[0];  // the settings
+    const LaneBlock<S>& settings = *groups[0];
     int tuple[kChunkTuples * kMaxCandidates + kWD], slot[kChunkTuples * kMaxCandidates + kWD];
     int n = 0;
     for (int g = 0; g < count; ++g)
@@ -227,14 +226,14 @@ struct CandidateLanes {
       for (int g = 0; g < kGeometry; ++g) geo[g] = geometry(g);
       auto vec = [&](int g) { return Vec3<D>{geo[g], geo[g + 1], geo[g + 2]}; };
       const D du = LD::load(u), dv = LD::load(v);
-      const D tol(blk.inside_tolerance);
+      const D tol(settings.inside_tolerance);
       // inside_triangle; comparisons also reject non-finite (u, v).
       const auto inside = du >= -tol && dv >= -tol && du + dv <= D(1.0) + tol;
       const Vec3<D> p0 = vec(kGeoP0), p1 = vec(kGeoP1), p2 = vec(kGeoP2);
       const Vec3<D> x = barycentric(p0, p1, p2, du, dv);
       const LawCheck<D> law = check_law(K::kRefract, vec(kGeoStart), x, vec(kGeoEnd), p0, p1, p2,
                                         barycentric(vec(kGeoN0), vec(kGeoN1), vec(kGeoN2), du, dv),
-                                        geo[kGeoEta], D(blk.law_tolerance));
+                                        geo[kGeoEta], D(settings.law_tolerance));
       alignas(64) bool valid[kWD];
       alignas(64) double residual[kWD], px[3][kWD];
       LD::store_mask(inside && law.valid, valid);
@@ -282,8 +281,8 @@ struct CandidateLanes {
   // find_roots(a(., v), 2, -w, 1 - v + w), w the seed window, where its outcome is clear-cut;
   // `special` where the scalar path may differ (its root-at-boundary, tangency and degree-drop
   // rules).
-  static void u_roots(LaneBlock<S>* const* groups, const LaneBlock<S>& blk, const int* tuple, B v,
-                      S* r0_out, S* r1_out, bool* has0_out, bool* has1_out, bool* special_out) {
+  static void u_roots(LaneBlock<S>* const* groups, const int* tuple, B v, S* r0_out, S* r1_out,
+                      bool* has0_out, bool* has1_out, bool* special_out) {
     constexpr S eps = std::numeric_limits<S>::epsilon();
     const B zero(S(0)), one(S(1)), two(S(2)), half(S(0.5));
     B c[3] = {zero, zero, zero};
@@ -302,7 +301,7 @@ struct CandidateLanes {
     const B inv = one / L::select(special, one, cmax);
     B p[3];
     for (int i = 0; i < 3; ++i) p[i] = c[i] * inv;
-    const B window(blk.seed_window);
+    const B window(groups[0]->seed_window);  // every group of a chunk has the same settings
     const B lo = -window, hi = one - v + window;
     const M ordered = lo <= hi;
     const B rmax = L::max(one, L::max(L::abs(lo), L::abs(hi)));
