@@ -31,10 +31,21 @@ Fault find_fault(const Query& q) {
       if (!finite(t.p[size_t(c)]) || !finite(t.n[size_t(c)])) return {Fault::kTriangleValue, k};
       if (!(dot(t.n[size_t(c)], t.n[size_t(c)]) > 0)) return {Fault::kNormal, k, c};
     }
-    const Vec3<double> e1 = t.p[1] - t.p[0], e2 = t.p[2] - t.p[0], e3 = t.p[2] - t.p[1];
+    // Corners scaled by a power of two (exactly) to a largest component in [1, 2), so that the
+    // test means the same at every scale: unscaled, the cross product's square overflowed at
+    // 1e100 and let flat triangles through, and an edge between finite corners can overflow.
+    double m = 0;
+    for (const Vec3<double>& p : t.p)
+      m = std::max({m, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    if (!(m > 0)) return {Fault::kArea, k};
+    const int e = -std::ilogb(m);
+    auto scaled = [e](const Vec3<double>& p) {
+      return Vec3<double>{std::ldexp(p.x, e), std::ldexp(p.y, e), std::ldexp(p.z, e)};
+    };
+    const Vec3<double> p0 = scaled(t.p[0]), e1 = scaled(t.p[1]) - p0, e2 = scaled(t.p[2]) - p0;
+    const Vec3<double> e3 = e2 - e1;
     const double longest = std::max({dot(e1, e1), dot(e2, e2), dot(e3, e3)});
-    if (!(longest > 0) || !(length(cross(e1, e2)) > kDegenerate * longest))
-      return {Fault::kArea, k};
+    if (!(length(cross(e1, e2)) > kDegenerate * longest)) return {Fault::kArea, k};
   }
   for (size_t k = 0; k < q.eta.size(); ++k)
     if (!std::isfinite(q.eta[k]) || !(q.eta[k] > 0)) return {Fault::kEta, k};

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "specpoly/batch_solver.hpp"
+#include "specpoly/query_check.hpp"
 #include "specpoly/root_rules.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/simd/lane_roots.hpp"
@@ -380,6 +381,49 @@ TEST(BatchSolverChains, FirstBadTupleIsNamedOnEveryThreadCount) {
               << chain << " " << arch << " " << threads;
         }
       }
+}
+
+// The zero-area bound (twice the area against 1e-12 of the longest edge squared) holds at every
+// scale: thin triangles straddle it by 1e-7 and by 3e-2 relative, from where the squares leave
+// the normal range (1e-75) to where they overflow (1e100 and up; a flat triangle passed there
+// before the edges were scaled). The batch threads' test (query_geometry_ok) and the throwing
+// check agree on each, and on non-finite values in every field.
+TEST(BatchSolverChains, ZeroAreaBoundHoldsAtEveryScale) {
+  auto passes_check = [](const Query& q) {
+    try {
+      check_query_geometry(q);
+      return true;
+    } catch (const QueryError&) {
+      return false;
+    }
+  };
+  Query q = tuples("R", 1, true, 5)[0];
+  for (const double s : {3e-76, 1e-75, 3e-75, 1e-70, 1e-60, 1e-3, 1.0, 1e3, 1e100, 1e150})
+    for (const double step : {1e-7, 0.03})
+      for (int k = -20; k <= 20; ++k) {
+        // Twice the area over the longest edge squared is h: p2 sits h above the middle of p0 p1.
+        const double h = 1e-12 * (1 + step * k);
+        q.triangles[0].p = {Vec3<double>{0, 0, 0}, Vec3<double>{s, 0, 0},
+                            Vec3<double>{0.5 * s, h * s, 0}};
+        const bool ok = query_geometry_ok(q);
+        EXPECT_EQ(ok, passes_check(q)) << "scale " << s << " step " << step << " k " << k;
+        if (k != 0) {
+          EXPECT_EQ(ok, k > 0) << "scale " << s << " step " << step << " k " << k;
+        }
+      }
+  q = tuples("R", 1, true, 5)[0];
+  EXPECT_TRUE(query_geometry_ok(q));
+  for (int field = 0; field < 5; ++field)
+    for (const double bad : {std::nan(""), double(INFINITY), -double(INFINITY)}) {
+      Query b = q;
+      if (field == 0) b.start.z = bad;
+      if (field == 1) b.end.x = bad;
+      if (field == 2) b.triangles[0].p[2].y = bad;
+      if (field == 3) b.triangles[0].n[1].z = bad;
+      if (field == 4) b.eta[0] = bad;
+      EXPECT_FALSE(query_geometry_ok(b)) << field << " " << bad;
+      EXPECT_FALSE(passes_check(b)) << field << " " << bad;
+    }
 }
 
 // Bad geometry is an error naming its field, in a single solve and in a batch (where the field
