@@ -15,6 +15,7 @@ import numpy as np
 
 from .chain import Chain, ChainError
 from .sqrt_approximant import DEFAULT_BINS
+from .triangle_area import zero_area
 
 SOLVERS = ("auto", "expand", "bisection", "qz")
 PRECISIONS = ("double", "float")
@@ -103,10 +104,7 @@ def _triangle(value: Any, where: str) -> np.ndarray:
             raise QueryError(f"{where}.{key}: expected 3 vectors of 3 numbers")
         rows.append(np.stack([_vector(c, f"{where}.{key}[{i}]") for i, c in enumerate(corners)]))
     p, n = rows
-    edges = [p[1] - p[0], p[2] - p[0], p[2] - p[1]]
-    longest = max(float(np.dot(e, e)) for e in edges)
-    area2 = float(np.linalg.norm(np.cross(edges[0], edges[1])))
-    if longest == 0 or area2 <= 1e-12 * longest:
+    if zero_area(p):
         raise QueryError(f"{where}.p: zero-area (degenerate) triangle")
     for i in range(3):
         if not np.any(n[i]):

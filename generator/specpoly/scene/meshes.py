@@ -13,12 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..triangle_area import zero_area
 from .errors import SceneError
 from .model import Mesh
-
-# A triangle is degenerate when twice its area is below this fraction of its longest edge
-# squared: collinear corners leave only rounding noise of about 1e-16 there.
-_DEGENERATE = 1e-12
 
 
 @dataclass
@@ -138,9 +135,7 @@ def prepare(
 
     p = positions[triangles]
     cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], 1)
-    longest2 = (edges**2).sum(2).max(1)
-    keep = np.linalg.norm(cross, axis=1) > _DEGENERATE * longest2
+    keep = ~zero_area(p)
     skipped = int((~keep).sum())
     triangles, cross = triangles[keep], cross[keep]
     if len(triangles) == 0:
