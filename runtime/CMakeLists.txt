@@ -24,6 +24,7 @@ add_library(specpoly_runtime STATIC
   src/reduced_resultant.cpp
   src/bench.cpp
   src/bisection.cpp
+  src/seed_roots.cpp
   src/forward_trace.cpp
   src/bezout_lanes.cpp
   src/seed_lanes.cpp

@@ -19,6 +19,7 @@
 #include "specpoly/reduced_resultant.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/seed_lanes.hpp"
+#include "specpoly/seed_roots.hpp"
 
 namespace specpoly {
 namespace {
@@ -437,7 +438,7 @@ void solve_by_bisection(const Query& query, const Options& options, const Phases
       const Rows<Scalar>& rows = which == 0 ? fa : fb;
       Scalar cu[Capacity::kSize + 2], us[Capacity::kSize + 1];
       rows.at(v, cu, rows.du);
-      const int count = find_roots<Capacity::kSize>(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
+      const int count = seed_roots(cu, rows.du, u_lo, Scalar(1) - v + u_slack, us);
       Scalar closeness[Capacity::kSize + 1];
       other[which]->relative_values(us, count, v, closeness);
       std::pair<Scalar, Scalar> ranked[Capacity::kSize + 1];
