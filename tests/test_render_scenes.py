@@ -100,7 +100,15 @@ def test_interrupted_render_still_writes_what_it_has(tmp_path):
     prefix = tmp_path / "pool"
     command = [sys.executable, "-m", "specpoly", "render", "pool", "-o", str(prefix)]
     command += ["--width", "1536", "--height", "1536", "--threads", "1"]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # A child inherits an ignored SIGINT (make test started in the background of a script runs
+    # with it ignored), and Python then installs no handler: the child gets the default here.
+    inherited = signal.getsignal(signal.SIGINT)
+    if inherited == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    finally:
+        signal.signal(signal.SIGINT, inherited)
     time.sleep(4.0)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=60)

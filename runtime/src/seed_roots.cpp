@@ -33,13 +33,14 @@ bool subdivide(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
 template <typename Scalar>
 int seed_roots(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots) {
   int count = 0;
-  const bool settled =
-      degree >= 1 && (degree <= 8    ? subdivide<8>(c, degree, lo, hi, roots, count)
-                      : degree <= 16 ? subdivide<16>(c, degree, lo, hi, roots, count)
-                      : degree <= 24 ? subdivide<24>(c, degree, lo, hi, roots, count)
-                      : degree <= kSubdivisionSeedDegree
-                          ? subdivide<kSubdivisionSeedDegree>(c, degree, lo, hi, roots, count)
-                          : false);
+  // find_roots answers an empty or NaN window, and degree 0, itself.
+  const bool settled = degree >= 1 && lo <= hi &&
+                       (degree <= 8    ? subdivide<8>(c, degree, lo, hi, roots, count)
+                        : degree <= 16 ? subdivide<16>(c, degree, lo, hi, roots, count)
+                        : degree <= 24 ? subdivide<24>(c, degree, lo, hi, roots, count)
+                        : degree <= kSubdivisionSeedDegree
+                            ? subdivide<kSubdivisionSeedDegree>(c, degree, lo, hi, roots, count)
+                            : false);
   if (settled) return count;
   return find_roots<Capacity::kSize>(c, degree, lo, hi, roots);
 }

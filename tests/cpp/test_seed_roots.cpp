@@ -184,6 +184,11 @@ TYPED_TEST(SeedRoots, HardCasesGetFindRootsAnswer) {
        {std::vector<T>{T(-0.5), nan, T(1)}, std::vector<T>{T(-0.5), T(1), inf},
         std::vector<T>{0, 0, 0}, std::vector<T>{T(3)}})
     EXPECT_TRUE(roots_of(c, lo, hi).empty());
+  // An empty or NaN window has no roots.
+  const std::vector<T> line{T(-0.5), T(1)};
+  EXPECT_TRUE(roots_of(line, T(1), T(0)).empty());
+  EXPECT_TRUE(roots_of(line, nan, T(1)).empty());
+  EXPECT_EQ(roots_of(line, T(0), T(1)).size(), 1u);
 }
 
 // Random polynomials of every degree up to 40: the same roots as find_roots, count for count
