@@ -612,7 +612,11 @@ def profile_prose(
             "by a first (det R(v) is, up to constant factors, the determinant of the 8x8 Bézout "
             "matrix of a and b mod a) was tried and measured: on RR's systems the smaller "
             "determinant's sign disagreed with the full one's at 12% of the sample points, away "
-            "from roots, and v-roots per tuple went from 5.4 to 12.3."
+            "from roots, and v-roots per tuple went from 5.4 to 12.3. At each v-root the seeds' "
+            "u-roots come from the same Bernstein subdivision as R's and T's root stage, at one "
+            "lane, up to degree 32 (find_roots above, and for what it hands back); b's seeds, "
+            "sought where a's left a root unsettled, cost RR about 13% for the 0.3% of its paths "
+            "that only they find (docs/design.md)."
         )
     return [text]
 
