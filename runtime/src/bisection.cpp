@@ -17,7 +17,6 @@
 #include "specpoly/det_scan.hpp"
 #include "specpoly/forward_trace.hpp"
 #include "specpoly/reduced_resultant.hpp"
-#include "specpoly/roots.hpp"
 #include "specpoly/seed_lanes.hpp"
 #include "specpoly/seed_roots.hpp"
 
