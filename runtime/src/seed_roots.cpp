@@ -22,7 +22,8 @@ bool subdivide(const Scalar* c, int degree, Scalar lo, Scalar hi, Scalar* roots,
   simd::LaneRootsOut<double, N> out;
   simd::lane_roots<N, kDepth>(padded, double(lo), double(hi), out,
                               64.0 * double(std::numeric_limits<Scalar>::epsilon()));
-  if (out.fallback[0]) return false;
+  // More roots than the degree would be rounding (and more than the caller has room for).
+  if (out.fallback[0] || out.count[0] > degree) return false;
   count = out.count[0];
   for (int r = 0; r < count; ++r) roots[r] = Scalar(out.roots[0][r]);
   return true;
