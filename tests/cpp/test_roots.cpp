@@ -6,11 +6,12 @@
 #include <random>
 #include <vector>
 
+#include "long_double_polynomials.hpp"
 #include "specpoly/roots.hpp"
 
 namespace {
 
-using LD = long double;
+using namespace long_double_polynomials;
 constexpr int kMaxDegree = 12;
 
 // Per-precision test parameters. Float resolves far less: coefficient rounding alone moves a
@@ -47,57 +48,6 @@ constexpr LD eps() {
   return std::numeric_limits<T>::epsilon();
 }
 
-LD eval(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (int i = static_cast<int>(c.size()) - 1; i >= 0; --i) p = p * x + c[i];
-  return p;
-}
-
-LD eval_deriv(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (int i = static_cast<int>(c.size()) - 1; i >= 1; --i) p = p * x + i * c[i];
-  return p;
-}
-
-// sum |c_i| |x|^i: the size of the terms that cancel in p(x).
-LD scale(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (int i = static_cast<int>(c.size()) - 1; i >= 0; --i) p = p * std::fabs(x) + std::fabs(c[i]);
-  return p;
-}
-
-// The same for p', which bounds how much an absolute root error shows in |p|.
-LD deriv_scale(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (int i = static_cast<int>(c.size()) - 1; i >= 1; --i) {
-    p = p * std::fabs(x) + i * std::fabs(c[i]);
-  }
-  return p;
-}
-
-std::vector<LD> from_roots(const std::vector<LD>& roots, LD lead) {
-  std::vector<LD> c{lead};
-  for (LD r : roots) {
-    std::vector<LD> next(c.size() + 1, 0);
-    for (size_t i = 0; i < c.size(); ++i) {
-      next[i + 1] += c[i];
-      next[i] -= r * c[i];
-    }
-    c = next;
-  }
-  return c;
-}
-
-// Multiplies by x^2 - 2 re x + re^2 + im^2, a pair of complex roots.
-std::vector<LD> times_pair(const std::vector<LD>& c, LD re, LD im) {
-  const LD q[3] = {re * re + im * im, -2 * re, 1};
-  std::vector<LD> next(c.size() + 2, 0);
-  for (size_t i = 0; i < c.size(); ++i) {
-    for (int j = 0; j < 3; ++j) next[i + j] += c[i] * q[j];
-  }
-  return next;
-}
-
 template <typename T>
 std::vector<T> rounded(const std::vector<LD>& c) {
   return std::vector<T>(c.begin(), c.end());
@@ -128,16 +78,6 @@ std::vector<T> solve(const std::vector<T>& c, T lo, T hi, T xtol = T(0), T touch
     }
   }
   return out;
-}
-
-// How far rounding can move the simple root r of the polynomial with coefficients c (already
-// rounded to T): coefficient rounding and evaluation error each amount to a few eps * scale in
-// p, which moves the root by that over |p'|.
-template <typename T>
-LD root_tolerance(const std::vector<LD>& c, LD r) {
-  const int n = static_cast<int>(c.size()) - 1;
-  return 16 * (n + 1) * eps<T>() * scale(c, r) / std::fabs(eval_deriv(c, r)) +
-         8 * eps<T>() * std::max<LD>(1, std::fabs(r));
 }
 
 // Whether rounding leaves each of the ascending roots `in` of c (rounded to T) apart from its
@@ -545,13 +485,7 @@ TYPED_TEST(RootsTest, RandomPolynomialsAgainstSignChanges) {
           cl = times_pair(cl, -0.2 + 1.4 * u(rng), (family == 2 ? 1e-3 : 0.3) * u(rng));
           left -= 2;
         } else {
-          const LD r = -0.2 + 1.4 * u(rng);
-          std::vector<LD> next(cl.size() + 1, 0);
-          for (size_t i = 0; i < cl.size(); ++i) {
-            next[i] -= r * cl[i];
-            next[i + 1] += cl[i];
-          }
-          cl = next;
+          cl = times_root(cl, -0.2 + 1.4 * u(rng));
           left -= 1;
         }
       }

@@ -8,57 +8,13 @@
 #include <random>
 #include <vector>
 
+#include "long_double_polynomials.hpp"
 #include "specpoly/roots.hpp"
 #include "specpoly/seed_roots.hpp"
 
 namespace {
 
-using LD = long double;
-
-// (x - r) and (x^2 - 2 re x + re^2 + im^2) factors multiplied out in long double.
-std::vector<LD> times_root(const std::vector<LD>& c, LD r) {
-  std::vector<LD> next(c.size() + 1, 0);
-  for (size_t i = 0; i < c.size(); ++i) {
-    next[i + 1] += c[i];
-    next[i] -= r * c[i];
-  }
-  return next;
-}
-
-std::vector<LD> times_pair(const std::vector<LD>& c, LD re, LD im) {
-  const LD q[3] = {re * re + im * im, -2 * re, 1};
-  std::vector<LD> next(c.size() + 2, 0);
-  for (size_t i = 0; i < c.size(); ++i)
-    for (int j = 0; j < 3; ++j) next[i + j] += c[i] * q[j];
-  return next;
-}
-
-LD eval(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (size_t i = c.size(); i-- > 0;) p = p * x + c[i];
-  return p;
-}
-
-LD slope(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (size_t i = c.size(); i-- > 1;) p = p * x + LD(i) * c[i];
-  return p;
-}
-
-// sum |c_i| |x|^i: the size of the terms that cancel in p(x).
-LD term_size(const std::vector<LD>& c, LD x) {
-  LD p = 0;
-  for (size_t i = c.size(); i-- > 0;) p = p * std::fabs(x) + std::fabs(c[i]);
-  return p;
-}
-
-// How far the rounding of c to T (and the evaluation's) can move its simple root r: a few eps
-// times the term size, over the slope.
-template <typename T>
-LD root_tolerance(const std::vector<LD>& c, LD r) {
-  const LD eps = std::numeric_limits<T>::epsilon();
-  return 16 * LD(c.size()) * eps * term_size(c, r) / std::fabs(slope(c, r)) + 8 * eps;
-}
+using namespace long_double_polynomials;
 
 template <typename T>
 std::vector<T> roots_of(const std::vector<T>& c, T lo, T hi) {
@@ -131,7 +87,7 @@ TYPED_TEST(SeedRoots, FindsTheRootsAPolynomialWasBuiltFrom) {
     // No root the rounding could pull in: p clear of zero at the window's ends.
     for (const LD end : {LD(lo), LD(hi)})
       resolvable &= std::fabs(eval(rounded, end)) >
-                    1e3L * std::numeric_limits<T>::epsilon() * term_size(rounded, end);
+                    1e3L * std::numeric_limits<T>::epsilon() * scale(rounded, end);
     if (!resolvable) continue;
     const std::vector<T> got = roots_of(coefficients, lo, hi);
     ASSERT_EQ(got.size(), inside.size()) << "trial " << trial << " degree " << degree;
