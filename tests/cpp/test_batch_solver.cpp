@@ -398,7 +398,9 @@ TEST(BatchSolverChains, ZeroAreaBoundHoldsAtEveryScale) {
     }
   };
   Query q = tuples("R", 1, true, 5)[0];
-  for (const double s : {3e-76, 1e-75, 3e-75, 1e-70, 1e-60, 1e-3, 1.0, 1e3, 1e100, 1e150})
+  // 2^-100 and 2^100 bound the range the check takes unscaled; just outside it scales.
+  for (const double s : {3e-76, 1e-75, 3e-75, 1e-70, 1e-60, 0x1.fp-101, 0x1p-100, 1e-3, 1.0, 1e3,
+                         0x1p100, 0x1.01p100, 1e100, 1e150})
     for (const double step : {1e-7, 0.03})
       for (int k = -20; k <= 20; ++k) {
         // Twice the area over the longest edge squared is h: p2 sits h above the middle of p0 p1.
