@@ -180,10 +180,18 @@ def test_side_by_side_comparison_and_its_report():
 
 
 def test_side_by_side_rounds_continue_for_their_time():
-    """One-vertex rows keep taking turns until min_seconds have passed, and report the count."""
+    """Rows keep taking turns until their chain's time has passed, and report the count."""
     rows = bench.compare_paths(Chain.parse("R"), repeats=2, tuples=40, min_seconds=0.3)
     rounds = {r["repeats"] for r in rows}
     assert len(rounds) == 1 and rounds.pop() > 2
+    # Multi-vertex chains go by their own time (one-vertex chains' does not apply), and run at
+    # least min(repeats, 3) rounds.
+    rr = Chain.parse("RR")
+    rows = bench.compare_paths(rr, repeats=5, tuples=4, min_seconds=0, multi_seconds=0)
+    assert {r["repeats"] for r in rows} == {3}
+    rows = bench.compare_paths(rr, repeats=1, tuples=4, min_seconds=0, multi_seconds=0.3)
+    rounds = {r["repeats"] for r in rows}
+    assert len(rounds) == 1 and rounds.pop() > 3
 
 
 def test_bad_lanes_and_threads_are_one_line_errors():

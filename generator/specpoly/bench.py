@@ -285,6 +285,10 @@ COMPARE_THREADS = (1, 2)
 # from 1.4x to 1.9x its one-thread time from run to run.
 COMPARE_SECONDS = 3.0
 COMPARE_MAX_ROUNDS = 301
+# Multi-vertex chains: at least three rounds, and on until this long. A round of theirs lasts
+# one to four seconds, so three rounds alone could fall two to one inside one slow spell: RR's
+# batched row read 66.6 and 68.3 µs in two such runs against 39-44 in every rerun.
+COMPARE_MULTI_SECONDS = 8.0
 
 
 def take_turns(
@@ -310,6 +314,7 @@ def compare_paths(
     seed: int = 3,
     tuples: int | None = None,
     min_seconds: float = COMPARE_SECONDS,
+    multi_seconds: float = COMPARE_MULTI_SECONDS,
 ) -> list[dict[str, Any]]:
     """The scalar solver and the batch API, double and float, on 1 and 2 threads, in one run.
 
@@ -319,8 +324,9 @@ def compare_paths(
     every stage for one-vertex chains; the coefficient kernels of a lane
     group's tuples for multi-vertex chains that start with R (those that start with T put their
     own systems in lanes either way, so their two paths are one). tuples: planted tuples (None:
-    the benchmark's count for the chain). Rounds run until min_seconds have passed, at least
-    `repeats` of them (multi-vertex chains: exactly min(repeats, 3)); each row reports how many.
+    the benchmark's count for the chain). Rounds run until min_seconds (multi-vertex chains:
+    multi_seconds) have passed, at least `repeats` of them (multi-vertex chains: min(repeats,
+    3)); each row reports how many.
     """
     rt = runtime.load()
     if tuples is None:
@@ -359,7 +365,7 @@ def compare_paths(
                 )
             )
 
-    rounds = take_turns(one_round, repeats, len(chain) == 1, min_seconds)
+    rounds = take_turns(one_round, repeats, True, min_seconds if len(chain) == 1 else multi_seconds)
     rows = []
     base: dict[str, float] = {}
     for config in configs:
@@ -629,6 +635,7 @@ def compare_markdown(
     ghz = clock_ghz()
     lanes_d, lanes_f = rt.batch_lanes("double"), rt.batch_lanes("float")
     one_vertex = [rows[0]["repeats"] for chain, rows in compare.items() if len(chain) == 1]
+    multi = [rows[0]["repeats"] for chain, rows in compare.items() if len(chain) > 1]
     rounds = (
         f" One-vertex chains take rounds for {COMPARE_SECONDS:g} s "
         f"({min(one_vertex)}–{max(one_vertex)} rounds here): a round of theirs lasts "
@@ -636,6 +643,11 @@ def compare_markdown(
         if one_vertex
         else ""
     )
+    if multi:
+        rounds += (
+            f" Multi-vertex chains take rounds for {COMPARE_MULTI_SECONDS:g} s, at least three "
+            f"({min(multi)}–{max(multi)} rounds here)."
+        )
     lines = [
         "",
         "## Scalar and batched, float and double, one and two threads",
